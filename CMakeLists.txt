@@ -1,0 +1,122 @@
+cmake_minimum_required(VERSION 3.20)
+project(splitsum VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPLITSUM_WERROR "Treat warnings as errors" ON)
+option(SPLITSUM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SPLITSUM_TESTS "Build the tests" ON)
+option(SPLITSUM_BENCH "Build the benchmarks" ON)
+option(SPLITSUM_FUZZ "Build libFuzzer targets (clang only)" OFF)
+
+# POSIX + M_PI under strict C11.
+add_compile_definitions(_DEFAULT_SOURCE)
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(OPENEXRCORE REQUIRED IMPORTED_TARGET OpenEXR)
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+find_library(STB_LIBRARY stb REQUIRED)
+find_library(OPENEXRCORE_LIBRARY NAMES OpenEXRCore-3_1 OpenEXRCore REQUIRED)
+find_library(M_LIBRARY m)
+
+set(SS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
+if(SPLITSUM_WERROR)
+  list(APPEND SS_WARNINGS -Werror)
+endif()
+if(SPLITSUM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The pipeline, one folder per stage: core -> io -> filter / lut / sh -> metrics.
+file(GLOB SS_LIB_SOURCES CONFIGURE_DEPENDS
+  src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c)
+add_library(splitsum ${SS_LIB_SOURCES})
+target_include_directories(splitsum
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${STB_INCLUDE_DIR} ${OPENEXRCORE_INCLUDE_DIRS})
+target_compile_options(splitsum PRIVATE ${SS_WARNINGS})
+target_link_libraries(splitsum PRIVATE ${STB_LIBRARY} ${OPENEXRCORE_LIBRARY} Threads::Threads)
+if(M_LIBRARY)
+  target_link_libraries(splitsum PUBLIC ${M_LIBRARY})
+endif()
+set_target_properties(splitsum PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
+
+file(GLOB SS_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
+add_executable(splitsum_cli ${SS_CLI_SOURCES})
+set_target_properties(splitsum_cli PROPERTIES OUTPUT_NAME splitsum)
+target_include_directories(splitsum_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_compile_options(splitsum_cli PRIVATE ${SS_WARNINGS})
+target_compile_definitions(splitsum_cli PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(splitsum_cli PRIVATE splitsum Threads::Threads)
+
+# ---- install: headers, library, CLI, pkg-config, CMake package ----
+install(DIRECTORY include/splitsum DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS splitsum EXPORT splitsumTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS splitsum_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT splitsumTargets NAMESPACE splitsum:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splitsum)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/splitsumConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/splitsumConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splitsum)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/splitsumConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/splitsumConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/splitsumConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splitsum)
+configure_file(cmake/splitsum.pc.in ${CMAKE_CURRENT_BINARY_DIR}/splitsum.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/splitsum.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# ---- tests: every tests/test_*.c is a program, every tests/test_*.sh a script ----
+if(SPLITSUM_TESTS)
+  enable_testing()
+  set(SS_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Real maps and peer LUTs")
+  file(GLOB SS_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.c)
+  foreach(src ${SS_TEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src} tests/testutil.c)
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    target_compile_options(${name} PRIVATE ${SS_WARNINGS})
+    target_compile_definitions(${name} PRIVATE SS_SHARED_DATA="${SS_SHARED_DATA}"
+      SS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/testtmp")
+    target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  endforeach()
+  file(GLOB SS_TEST_SCRIPTS CONFIGURE_DEPENDS tests/test_*.sh)
+  foreach(script ${SS_TEST_SCRIPTS})
+    get_filename_component(name ${script} NAME_WE)
+    add_test(NAME ${name} COMMAND bash ${script})
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+      ENVIRONMENT "SPLITSUM=$<TARGET_FILE:splitsum_cli>;SS_SHARED_DATA=${SS_SHARED_DATA};SS_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};SS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/testtmp")
+  endforeach()
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/testtmp)
+endif()
+
+if(SPLITSUM_BENCH)
+  file(GLOB SS_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.c)
+  foreach(src ${SS_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_compile_options(${name} PRIVATE ${SS_WARNINGS})
+    target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
+  endforeach()
+endif()
+
+if(SPLITSUM_FUZZ)
+  file(GLOB SS_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/fuzz_*.c)
+  foreach(src ${SS_FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
+  endforeach()
+endif()

@@ -1,0 +1,11 @@
+/* PLACEHOLDER: replaced by the real command. */
+#include "args.h"
+#include "commands.h"
+
+int cmd_compare(int argc, char **argv)
+{
+    (void)argc;
+    (void)argv;
+    cli_error("compare: not available in this build yet");
+    return CLI_FAIL;
+}
