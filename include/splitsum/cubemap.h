@@ -92,6 +92,9 @@ void ss_cubemap_sample_trilinear(const ss_cubemap *cm, float lod, const float di
  * (exact: the four children partition their parent, so mean radiance is preserved). */
 void ss_cubemap_build_mips(ss_cubemap *cm, int first);
 
+/* The same with a plain 2x2 box average (HDRP's pyramid; slightly biased near face edges). */
+void ss_cubemap_build_mips_box(ss_cubemap *cm, int first);
+
 /* Solid-angle-weighted mean RGB over one level. */
 void ss_cubemap_mean(const ss_cubemap *cm, int level, double rgb[3]);
 

@@ -1,7 +1,7 @@
 /* Mip pyramid by solid-angle-weighted 2x2 averaging. */
 #include "splitsum/cubemap.h"
 
-void ss_cubemap_build_mips(ss_cubemap *cm, int first)
+static void build(ss_cubemap *cm, int first, int box)
 {
     for (int k = first + 1; k < cm->levels; k++) {
         int w = ss_level_size(cm->size, k), pw = ss_level_size(cm->size, k - 1);
@@ -13,9 +13,13 @@ void ss_cubemap_build_mips(ss_cubemap *cm, int first)
         }
         for (int y = 0; y < w; y++)
             for (int x = 0; x < w; x++) {
-                double om[4] = {ss_texel_solid_angle(2 * x, 2 * y, pw), ss_texel_solid_angle(2 * x + 1, 2 * y, pw),
-                                ss_texel_solid_angle(2 * x, 2 * y + 1, pw),
-                                ss_texel_solid_angle(2 * x + 1, 2 * y + 1, pw)};
+                double om[4] = {1, 1, 1, 1};
+                if (!box) {
+                    om[0] = ss_texel_solid_angle(2 * x, 2 * y, pw);
+                    om[1] = ss_texel_solid_angle(2 * x + 1, 2 * y, pw);
+                    om[2] = ss_texel_solid_angle(2 * x, 2 * y + 1, pw);
+                    om[3] = ss_texel_solid_angle(2 * x + 1, 2 * y + 1, pw);
+                }
                 double inv = 1.0 / (om[0] + om[1] + om[2] + om[3]);
                 for (int f = 0; f < 6; f++) {
                     const float *c[4] = {ss_cubemap_texel(cm, k - 1, f, 2 * x, 2 * y),
@@ -30,4 +34,14 @@ void ss_cubemap_build_mips(ss_cubemap *cm, int first)
                 }
             }
     }
+}
+
+void ss_cubemap_build_mips(ss_cubemap *cm, int first)
+{
+    build(cm, first, 0);
+}
+
+void ss_cubemap_build_mips_box(ss_cubemap *cm, int first)
+{
+    build(cm, first, 1);
 }
