@@ -24,6 +24,7 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_library(STB_LIBRARY stb REQUIRED)
 find_library(OPENEXRCORE_LIBRARY NAMES OpenEXRCore-3_1 OpenEXRCore REQUIRED)
 find_library(M_LIBRARY m)
+pkg_check_modules(PNG REQUIRED libpng)
 
 set(SS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
 if(SPLITSUM_WERROR)
@@ -43,6 +44,10 @@ target_include_directories(splitsum
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${STB_INCLUDE_DIR} ${OPENEXRCORE_INCLUDE_DIRS})
 target_compile_options(splitsum PRIVATE ${SS_WARNINGS})
 target_link_libraries(splitsum PRIVATE ${STB_LIBRARY} ${OPENEXRCORE_LIBRARY} Threads::Threads)
+# libpng: 16-bit PNG output (stb_image_write only writes 8 bits).
+target_include_directories(splitsum PRIVATE ${PNG_INCLUDE_DIRS})
+target_link_libraries(splitsum PRIVATE ${PNG_LIBRARIES})
+target_compile_definitions(splitsum PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}")
 if(M_LIBRARY)
   target_link_libraries(splitsum PUBLIC ${M_LIBRARY})
 endif()

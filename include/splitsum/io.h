@@ -130,13 +130,20 @@ void ss_save_options_default(ss_save_options *opt);
 ss_file_format ss_format_from_path(const char *path);
 
 /* Writes every level of the cubemap. KTX2 and DDS hold the whole chain in one file. For EXR and
- * HDR the path is a base: "sky.exr" writes "sky_L0_+x.exr" ... one file per level and face. */
+ * HDR the path is a base: "sky.exr" writes "sky_L0_px.exr" ... "sky_L<k>_<face>.exr", face in
+ * px nx py ny pz nz, one file per level and face (each file atomic, the set is not). PNG writes
+ * the default preview. Half and packed-float outputs saturate at the format's largest finite
+ * value (65504 for half) instead of turning a bright sun into Inf. KTX2 files carry
+ * KTXorientation "rd", KTXwriter and the opt->kv pairs (sorted by key). */
 ss_status ss_save_cubemap(const char *path, const ss_cubemap *cm, const ss_save_options *opt, ss_error *err);
 
 /* Writes a 2D table or image: KTX2 (2D texture), EXR, HDR, or 16-bit PNG (values clamped to [0,1]). */
 ss_status ss_save_image(const char *path, const ss_image *img, const ss_save_options *opt, ss_error *err);
 
-/* Preview tonemapping: linear * 2^exposure, then the operator, then the sRGB transfer. */
+/* Preview tonemapping: linear * 2^exposure, then the operator per channel, then the sRGB
+ * transfer. ACES: Narkowicz 2015 fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14);
+ * Reinhard: x / (1 + x); clamp: min(x, 1). Cross layout (4 x 3 cells, no face rotated):
+ * row 1 = -X +Z +X -Z, +Y above +Z, -Y below +Z; empty cells opaque black. */
 typedef enum ss_tonemap { SS_TONEMAP_ACES = 0, SS_TONEMAP_REINHARD, SS_TONEMAP_CLAMP } ss_tonemap;
 
 typedef struct ss_preview_options {

@@ -92,6 +92,8 @@ typedef struct ss_prefilter_options {
     int fis;              /* filtered importance sampling: read the source pyramid at a lod */
     double lod_bias;      /* added to the FIS lod (NaN: the measured default) */
     int fis_average_omega; /* HDRP: average texel solid angle, no cube-distortion correction */
+    int horizon_reject;   /* HDRP: sample the whole lobe and replace below-horizon samples
+                             (0: sample only above the horizon, none wasted) */
     double tolerance;     /* convolve: relative accuracy knob (0: default) */
     uint32_t seed;
     int threads;          /* <= 0: all CPUs */

@@ -7,6 +7,14 @@ double ss_lobe_alpha(double roughness)
     return roughness * roughness;
 }
 
+double ss_lobe_alpha_for(ss_lobe lobe, double roughness)
+{
+    double a = roughness * roughness;
+    if (lobe == SS_LOBE_CHARLIE && a < SS_LOBE_CHARLIE_MIN_ALPHA)
+        a = SS_LOBE_CHARLIE_MIN_ALPHA;
+    return a;
+}
+
 double ss_lobe_weight(ss_lobe lobe, ss_weight weight, double a, double c)
 {
     if (c <= 0.0)
@@ -21,9 +29,18 @@ double ss_lobe_weight(ss_lobe lobe, ss_weight weight, double a, double c)
         return w;
     }
     case SS_LOBE_CHARLIE: {
-        double inv = 1.0 / (a > 1e-7 ? a : 1e-7);
-        double sin2 = 0.5 * (1.0 - c);
-        return (2.0 + inv) * pow(sin2, 0.5 * inv) / (2.0 * M_PI) * c;
+        /* D_c (n.l) = (2 + 1/a) / (2 pi) sin^2(theta_h)^(1/(2a)) c with sin^2(theta_h) = (1 - c)/2.
+         * Returned up to the constant factor 2 pi 2^(1/(2a)) / (2 + 1/a), which cancels in LD:
+         * W = c (1 - c)^(1/(2a)), evaluated as exp(log1p(-c) / (2a)). pow(sin2, 1/(2a)) would
+         * underflow to 0 for every c once a < ~1e-3, and the normaliser with it; here the peak
+         * (at c = 2a / (1 + 2a)) is ~2a / e, and the exponent is clamped at -80 so that no texel
+         * above the horizon gets weight 0 even in float sums (the clamped tail is below 1e-30 of
+         * the lobe's mass). alpha is floored at SS_LOBE_CHARLIE_MIN_ALPHA (lobe.h). */
+        double af = a > SS_LOBE_CHARLIE_MIN_ALPHA ? a : SS_LOBE_CHARLIE_MIN_ALPHA;
+        double e = c < 1.0 ? log1p(-c) / (2.0 * af) : -INFINITY;
+        if (e < -80.0)
+            e = -80.0;
+        return c * exp(e);
     }
     case SS_LOBE_LAMBERT:
         return c;

@@ -1,8 +1,426 @@
-/* PLACEHOLDER: replaced by the real method. */
+/* The default method: a deterministic, noise-free convolution over an adaptive cut of the
+ * source pyramid (texel_sum.h's tree: solid-angle-weighted means, exact solid angles).
+ *
+ * Output texels are grouped in tiles of T x T texels of one face; each tile's cut serves every
+ * texel of its footprint (the 2T x 2T texels around its centre). For a footprint (centre m,
+ * angular radius tau) the pyramid is traversed from its coarsest level; a node (centre angle d
+ * from m, angular radius rho, mean luminance Y) is accepted when, over psi in
+ * [d - tau - rho, d + tau + rho],
+ *     2 rho max |W'(psi)| / W(psi) <= eps                       (relative variation), or
+ *     2 rho max |W'(psi)| <= eps kappa W_mean Ybar / (Y + Ybar)   (absolute, scaled by brightness)
+ * The second test lets dark nodes in the far tail and at the horizon be coarse, while a bright
+ * node (a sun) must meet a bound that shrinks with its luminance: the first-order error of a
+ * node is (W(l) - W(centre)) (L - LD) Omega. |W'| and |W'|/W are tabulated per level; their
+ * interval maxima come from sparse tables, so a test costs O(1). Nodes beyond every texel's
+ * horizon are skipped; level-0 nodes are always accepted. Every texel sums W(centre) Omega and
+ * W(centre) L Omega over a cut (the reference's vectorised loop) plus the reference's sub-texel
+ * quadrature near the axis of a narrow lobe (the cut keeps level 0 there).
+ *
+ * Texels blend the results of the (up to) 4 tiles whose centres surround them with bilinear
+ * weights. A cut changes abruptly from one tile to the next, and so would the (small) error: a
+ * step in the error at every tile boundary (the seam metric sees it). Blended, the error is
+ * continuous across tile boundaries.
+ * The measured accuracy against ss_reference is in bench/bench_convolve_accuracy.c's output
+ * and the report of issue 3. */
+#include <math.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lobe.h"
 #include "methods.h"
+#include "texel_sum.h"
+
+#define TILE 8
+#define GBINS 1024
+#define GLOG 11              /* levels of the sparse tables: 2^(GLOG-1) >= GBINS */
+#define SS_CONVOLVE_EPS 0.5  /* default of opt->tolerance, chosen by measurement */
+#define SS_CONVOLVE_KAPPA 0.05
+#define BRIGHT 4.0
+
+typedef struct conv_ctx {
+    const ss_run *run;
+    int level, w, T, tiles; /* tile size, tiles per face side */
+    ss_kernel k;
+    const ss_tree *tree;
+    double q, radius, eps, floor_w, ybar;
+    float grel[GLOG][GBINS]; /* [j][b]: max of |W'|/W over the bins b .. b + 2^j - 1 */
+    float gabs[GLOG][GBINS]; /* the same for |W'| */
+    double *slots;           /* per output texel of the level, 4 slots (tile parity) x 4 sums */
+    atomic_int stop, nomem;
+} conv_ctx;
+
+#define HALF_PI 1.5707963267948966
+
+static void sparse_table(float t[GLOG][GBINS])
+{
+    for (int j = 1; j < GLOG; j++)
+        for (int b = 0; b < GBINS; b++) {
+            int o = b + (1 << (j - 1));
+            float a = t[j - 1][b], bb = o < GBINS ? t[j - 1][o] : 0.0f;
+            t[j][b] = a > bb ? a : bb;
+        }
+}
+
+static double kernel_at(const ss_kernel *k, double psi)
+{
+    double s = sin(0.5 * psi);
+    return ss_kernel_eval(k, 4.0 * s * s);
+}
+
+/* |W'| and |W'|/W per bin of psi in [0, pi/2] from SUB finite differences per bin, and
+ * W_mean = Int W dOmega / 2 pi = Int W sin(psi) dpsi. */
+static void build_tables(conv_ctx *c)
+{
+    enum { SUB = 4, N = GBINS * SUB };
+    const double dpsi = HALF_PI / N;
+    double mean = 0, w0 = kernel_at(&c->k, 0.0);
+    for (int b = 0; b < GBINS; b++) {
+        double ga = 0, gr = 0;
+        for (int s = 0; s < SUB; s++) {
+            int i = b * SUB + s;
+            double w1 = kernel_at(&c->k, (i + 1) * dpsi);
+            mean += 0.5 * (w0 * sin(i * dpsi) + w1 * sin((i + 1) * dpsi)) * dpsi;
+            double d = fabs(w1 - w0) / dpsi, lo = fmin(w0, w1);
+            if (d > ga)
+                ga = d;
+            double r = lo > 0 ? d / lo : INFINITY;
+            if (r > gr)
+                gr = r;
+            w0 = w1;
+        }
+        c->gabs[0][b] = (float)ga;
+        c->grel[0][b] = (float)gr;
+    }
+    sparse_table(c->gabs);
+    sparse_table(c->grel);
+    c->floor_w = SS_CONVOLVE_KAPPA * mean;
+}
+
+static double range_max(const float t[GLOG][GBINS], double lo, double hi)
+{
+    const double scale = GBINS / HALF_PI;
+    int b0 = lo <= 0 ? 0 : (int)(lo * scale), b1 = hi >= HALF_PI ? GBINS - 1 : (int)(hi * scale);
+    if (b0 > GBINS - 1)
+        b0 = GBINS - 1;
+    if (b1 < b0)
+        b1 = b0;
+    int n = b1 - b0 + 1, j = 0;
+    while ((2 << j) <= n)
+        j++;
+    float a = t[j][b0], b = t[j][b1 - (1 << j) + 1];
+    return a > b ? a : b;
+}
+
+typedef struct cut {
+    float *a[7]; /* x y z om lr lg lb */
+    size_t n, cap;
+    float *mem;
+} cut;
+
+static int cut_push(cut *ct, const ss_tree_level *L, size_t i)
+{
+    if (ct->n == ct->cap) {
+        size_t cap = ct->cap ? 2 * ct->cap : 4096;
+        if (cap > SIZE_MAX / 7 / sizeof(float))
+            return 0;
+        float *mem = malloc(cap * 7 * sizeof(float));
+        if (!mem)
+            return 0;
+        for (int a = 0; a < 7; a++) {
+            if (ct->n)
+                memcpy(mem + a * cap, ct->a[a], ct->n * sizeof(float));
+            ct->a[a] = mem + a * cap;
+        }
+        free(ct->mem);
+        ct->mem = mem;
+        ct->cap = cap;
+    }
+    ct->a[0][ct->n] = L->x[i];
+    ct->a[1][ct->n] = L->y[i];
+    ct->a[2][ct->n] = L->z[i];
+    ct->a[3][ct->n] = L->om[i];
+    ct->a[4][ct->n] = L->lr[i];
+    ct->a[5][ct->n] = L->lg[i];
+    ct->a[6][ct->n] = L->lb[i];
+    ct->n++;
+    return 1;
+}
+
+static double angle_between(const double m[3], const ss_tree_level *L, size_t i)
+{
+    double ex = m[0] - L->x[i], ey = m[1] - L->y[i], ez = m[2] - L->z[i];
+    return 2.0 * asin(fmin(1.0, 0.5 * sqrt(ex * ex + ey * ey + ez * ez)));
+}
+
+static int accept_node(const conv_ctx *c, const ss_tree_level *L, size_t i, double rho, double lo, double hi)
+{
+    double v = 2.0 * rho, yb = c->ybar;
+    double y = (0.2126 * L->lr[i] + 0.7152 * L->lg[i] + 0.0722 * L->lb[i]) / L->om[i];
+    /* A node much brighter than the mean (a sun) carries much of LD alone: its error does not
+     * average out with others, so its relative bound shrinks with its brightness. */
+    double tight = yb > 0 && y > BRIGHT * yb ? BRIGHT * yb / y : 1.0;
+    if (v * range_max(c->grel, lo, hi) <= c->eps * tight)
+        return 1;
+    double fl = yb > 0 ? c->floor_w * yb / (y + yb) : c->floor_w;
+    return v * range_max(c->gabs, lo, hi) <= c->eps * fl;
+}
+
+/* The cut of the tree for a footprint with centre m and radius tau. 0 on allocation failure. */
+static int build_cut(const conv_ctx *c, const double m[3], double tau, cut *ct)
+{
+    const ss_tree *t = c->tree;
+    int top = t->levels - 1, wt = t->lv[top].w;
+    double force = c->radius > 0 ? c->radius : -1.0;
+    int stack[4 * SS_MAX_LEVELS + 4][3]; /* level, x, y */
+    ct->n = 0;
+    for (int f = 0; f < 6; f++)
+        for (int ty = 0; ty < wt; ty++)
+            for (int tx = 0; tx < wt; tx++) {
+                int sp = 1;
+                stack[0][0] = top;
+                stack[0][1] = tx;
+                stack[0][2] = ty;
+                while (sp > 0) {
+                    sp--;
+                    int p = stack[sp][0], x = stack[sp][1], y = stack[sp][2];
+                    const ss_tree_level *L = &t->lv[p];
+                    size_t i = ((size_t)f * L->w + y) * L->w + x;
+                    double d = angle_between(m, L, i), rho = L->rho[i];
+                    double lo = d - tau - rho, hi = d + tau + rho;
+                    if (lo >= HALF_PI)
+                        continue; /* below every texel's horizon */
+                    if (p == 0 || (lo > force + rho && accept_node(c, L, i, rho, lo, hi))) {
+                        if (!cut_push(ct, L, i))
+                            return 0;
+                        continue;
+                    }
+                    for (int ch = 3; ch >= 0; ch--) {
+                        stack[sp][0] = p - 1;
+                        stack[sp][1] = 2 * x + (ch & 1);
+                        stack[sp][2] = 2 * y + (ch >> 1);
+                        sp++;
+                    }
+                }
+            }
+    return 1;
+}
+
+/* The two tiles along one axis whose centres surround texel x, and the weight of the first:
+ * tile centres sit at (i + 0.5) T; beyond the outer centres the nearest tile takes it all. */
+static void tile_pair(int x, int T, int tiles, int *i0, int *i1, double *w0)
+{
+    double u = (x + 0.5) / T - 0.5;
+    int a = (int)floor(u);
+    double f = u - a;
+    if (a < 0) {
+        a = 0;
+        f = 0;
+    }
+    if (a >= tiles - 1) {
+        a = tiles - 1;
+        f = 0;
+    }
+    *i0 = a;
+    *i1 = f > 0 ? a + 1 : a;
+    *w0 = 1.0 - f;
+}
+
+static void conv_job(void *vctx, int index)
+{
+    conv_ctx *c = vctx;
+    if (atomic_load(&c->stop) || ss_run_cancelled(c->run)) {
+        atomic_store(&c->stop, 1);
+        return;
+    }
+    int w = c->w, T = c->T, tiles = c->tiles;
+    int face = index / (tiles * tiles), r = index % (tiles * tiles), ti = r % tiles, tj = r / tiles;
+    /* Footprint: every texel for which this tile is one of its surrounding tiles, i.e.
+     * (x + 0.5) / T - 0.5 in (i - 1, i + 1), plus the clamped borders. */
+    int fx0 = ti == 0 ? 0 : (int)floor(T * (ti - 0.5) - 0.5), fx1 = ti == tiles - 1 ? w : (int)ceil(T * (ti + 1.5) - 0.5) + 1;
+    int fy0 = tj == 0 ? 0 : (int)floor(T * (tj - 0.5) - 0.5), fy1 = tj == tiles - 1 ? w : (int)ceil(T * (tj + 1.5) - 0.5) + 1;
+    fx0 = fx0 < 0 ? 0 : fx0;
+    fy0 = fy0 < 0 ? 0 : fy0;
+    fx1 = fx1 > w ? w : fx1;
+    fy1 = fy1 > w ? w : fy1;
+
+    double m[3];
+    ss_face_st_to_dir(face, 2.0 * (ti + 0.5) * T / w - 1.0, 2.0 * (tj + 0.5) * T / w - 1.0, m);
+    if (ti == tiles - 1 || tj == tiles - 1) /* a partial last tile: centre on what it covers */
+        ss_face_st_to_dir(face, (double)(fx0 + fx1) / w - 1.0, (double)(fy0 + fy1) / w - 1.0, m);
+    double nm = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]), tau = 0;
+    for (int i = 0; i < 3; i++)
+        m[i] /= nm;
+    for (int y = fy0; y < fy1; y++) {
+        int j0, j1;
+        double wy;
+        tile_pair(y, T, tiles, &j0, &j1, &wy);
+        if (j0 != tj && j1 != tj)
+            continue;
+        for (int x = fx0; x < fx1; x++) {
+            int i0, i1;
+            double wx;
+            tile_pair(x, T, tiles, &i0, &i1, &wx);
+            if (i0 != ti && i1 != ti)
+                continue;
+            float d[3];
+            ss_texel_dir(face, x, y, w, d);
+            double ex = m[0] - d[0], ey = m[1] - d[1], ez = m[2] - d[2];
+            double ang = 2.0 * asin(fmin(1.0, 0.5 * sqrt(ex * ex + ey * ey + ez * ez)));
+            if (ang > tau)
+                tau = ang;
+        }
+    }
+    tau = tau * (1.0 + 1e-6) + 1e-6;
+
+    cut ct = {{0}, 0, 0, NULL};
+    if (!build_cut(c, m, tau, &ct)) {
+        free(ct.mem);
+        atomic_store(&c->nomem, 1);
+        atomic_store(&c->stop, 1);
+        return;
+    }
+    for (int y = fy0; y < fy1; y++) {
+        int j0, j1;
+        double wy;
+        tile_pair(y, T, tiles, &j0, &j1, &wy);
+        if (j0 != tj && j1 != tj)
+            continue;
+        for (int x = fx0; x < fx1; x++) {
+            int i0, i1;
+            double wx;
+            tile_pair(x, T, tiles, &i0, &i1, &wx);
+            if (i0 != ti && i1 != ti)
+                continue;
+            float fd[3];
+            ss_texel_dir(face, x, y, w, fd);
+            double *acc = c->slots + ((((size_t)face * w + y) * w + x) * 4 + (size_t)((ti & 1) + 2 * (tj & 1))) * 4;
+            acc[0] = acc[1] = acc[2] = acc[3] = 0;
+            ss_kernel_accumulate(&c->k, ct.a[0], ct.a[1], ct.a[2], ct.a[3], ct.a[4], ct.a[5], ct.a[6], ct.n, fd, acc);
+        }
+    }
+    if (getenv("SS_H2C_DEBUG") && ti == 0 && tj == 0 && face == 4) {
+        size_t cnt[SS_MAX_LEVELS] = {0};
+        for (size_t q = 0; q < ct.n; q++)
+            for (int p = 0; p < c->tree->levels; p++)
+                if (ct.a[3][q] >= 0.5f * c->tree->lv[p].om[0] * 0 + 0 && p == 0) cnt[0]++;
+        fprintf(stderr, "level %d T %d tau %.3f cut %zu\n", c->level, T, tau, ct.n);
+    }
+    free(ct.mem);
+}
+
+typedef struct blend_ctx {
+    conv_ctx *c;
+} blend_ctx;
+
+/* One face row: blend the tile results, add the sub-texel correction, divide. */
+static void blend_job(void *vctx, int row)
+{
+    conv_ctx *c = ((blend_ctx *)vctx)->c;
+    if (atomic_load(&c->stop))
+        return;
+    int w = c->w, face = row / w, y = row % w;
+    int j0, j1;
+    double wy;
+    tile_pair(y, c->T, c->tiles, &j0, &j1, &wy);
+    for (int x = 0; x < w; x++) {
+        int i0, i1;
+        double wx;
+        tile_pair(x, c->T, c->tiles, &i0, &i1, &wx);
+        const double *s = c->slots + (((size_t)face * w + y) * w + x) * 16;
+        float fd[3];
+        ss_texel_dir(face, x, y, w, fd);
+        double d[3] = {fd[0], fd[1], fd[2]}, corr[4] = {0, 0, 0, 0};
+        /* The correction is the same for every cut (each holds level 0 near the axis). */
+        ss_subtexel_correct(&c->k, c->tree, c->q, c->radius, d, corr);
+        int ti[2] = {i0, i1}, tj[2] = {j0, j1};
+        double wts[2][2] = {{wx * wy, (1 - wx) * wy}, {wx * (1 - wy), (1 - wx) * (1 - wy)}};
+        double ld[3] = {0, 0, 0};
+        for (int b = 0; b < 2; b++)
+            for (int a = 0; a < 2; a++) {
+                double wt = wts[b][a];
+                if (wt == 0)
+                    continue;
+                /* Each cut gives a complete estimate; blend the normalised results. */
+                const double *v = s + ((ti[a] & 1) + 2 * (tj[b] & 1)) * 4;
+                double den = v[0] + corr[0];
+                for (int ch = 0; ch < 3; ch++)
+                    ld[ch] += den > 0 ? wt * (v[ch + 1] + corr[ch + 1]) / den : 0.0;
+            }
+        float *o = ss_cubemap_texel(c->run->out, c->level, face, x, y);
+        for (int ch = 0; ch < 3; ch++)
+            o[ch] = (float)ld[ch];
+        o[3] = 1.0f;
+    }
+}
 
 ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err)
 {
-    (void)run;
-    return ss_error_set(err, SS_ERR_UNSUPPORTED, "prefilter: method for level %d not implemented yet", level);
+    conv_ctx *c = malloc(sizeof *c);
+    if (!c)
+        return ss_error_set(err, SS_ERR_NOMEM, "convolve: cannot allocate %zu bytes", sizeof *c);
+    memset(c, 0, sizeof *c);
+    ss_tree tree;
+    ss_status st = ss_tree_build(&tree, run->src, err);
+    if (st != SS_OK) {
+        free(c);
+        return st;
+    }
+    c->run = run;
+    c->level = level;
+    c->w = ss_level_size(run->out->size, level);
+    c->T = c->w < TILE ? c->w : TILE;
+    if (getenv("SS_H2C_TILE")) { /* TUNING, removed later */
+        double K = atof(getenv("SS_H2C_TILE"));
+        int T = (int)floor(K * ss_lobe_alpha(run->roughness[level]) * c->w / 2);
+        c->T = T < 1 ? 1 : T > TILE ? TILE : T > c->w ? c->w : T;
+    }
+    c->tiles = (c->w + c->T - 1) / c->T;
+    size_t texels = 6 * (size_t)c->w * (size_t)c->w;
+    c->slots = texels <= SIZE_MAX / 16 / sizeof(double) ? malloc(texels * 16 * sizeof(double)) : NULL;
+    if (!c->slots) {
+        ss_tree_free(&tree);
+        free(c);
+        return ss_error_set(err, SS_ERR_NOMEM, "convolve: cannot allocate the tile sums of level %d", level);
+    }
+    ss_kernel_init(&c->k, run->opt->lobe, run->opt->weight, ss_lobe_alpha(run->roughness[level]));
+    c->tree = &tree;
+    c->q = SS_SUBTEXEL_Q;
+    c->radius = ss_subtexel_radius(&c->k, &tree, c->q);
+    c->eps = run->opt->tolerance > 0 ? run->opt->tolerance : SS_CONVOLVE_EPS;
+    {
+        const char *e = getenv("SS_H2C_EPS"), *kp = getenv("SS_H2C_KAPPA"); /* TUNING, removed later */
+        if (e)
+            c->eps = atof(e);
+        (void)kp;
+    }
+    const ss_tree_level *top = &tree.lv[tree.levels - 1];
+    double ysum = 0, osum = 0;
+    for (size_t i = 0; i < top->n; i++) {
+        ysum += 0.2126 * top->lr[i] + 0.7152 * top->lg[i] + 0.0722 * top->lb[i];
+        osum += top->om[i];
+    }
+    c->ybar = osum > 0 ? ysum / osum : 0;
+    atomic_init(&c->stop, 0);
+    atomic_init(&c->nomem, 0);
+    build_tables(c);
+    {
+        const char *kp = getenv("SS_H2C_KAPPA");
+        if (kp)
+            c->floor_w *= atof(kp) / SS_CONVOLVE_KAPPA;
+    }
+    ss_parallel_for(run->opt->executor, run->opt->threads, 6 * c->tiles * c->tiles, conv_job, c);
+    blend_ctx bc = {c};
+    if (!atomic_load(&c->stop))
+        ss_parallel_for(run->opt->executor, run->opt->threads, 6 * c->w, blend_job, &bc);
+    ss_tree_free(&tree);
+    free(c->slots);
+    int nomem = atomic_load(&c->nomem), stop = atomic_load(&c->stop);
+    free(c);
+    if (nomem)
+        return ss_error_set(err, SS_ERR_NOMEM, "convolve: cannot allocate the cut of a tile at level %d", level);
+    if (stop)
+        return ss_error_set(err, SS_ERR_INTERRUPTED, "convolve: interrupted at level %d", level);
+    return SS_OK;
 }

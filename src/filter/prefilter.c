@@ -57,6 +57,7 @@ ss_status ss_prefilter_preset(ss_prefilter_options *o, const char *name, ss_erro
         o->fis = 1;
         o->lod_bias = NAN; /* the sampler applies bias = alpha when fis_average_omega is set */
         o->fis_average_omega = 1;
+        o->horizon_reject = 1;
         return SS_OK;
     }
     return ss_error_set(err, SS_ERR_INVALID_ARG, "unknown preset '%s' (expected default or hdrp)", name);
@@ -89,7 +90,9 @@ double ss_level_roughness(ss_mapping m, int k, int n)
 int ss_prefilter_level_count(const ss_prefilter_options *o, int size)
 {
     int full = ss_full_chain_levels(size);
-    int n = o->levels > 0 ? o->levels : (o->mapping == SS_MAPPING_HDRP ? 7 : full);
+    /* Lambert is one irradiance level (roughness does not enter its kernel) unless asked */
+    int n = o->levels > 0 ? o->levels
+                          : (o->lobe == SS_LOBE_LAMBERT ? 1 : o->mapping == SS_MAPPING_HDRP ? 7 : full);
     return n > full ? full : n;
 }
 
@@ -157,6 +160,8 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
     if (!src || !src->data || src->size < 1)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: empty source cubemap");
     int size = opt->size > 0 ? opt->size : src->size;
+    if (opt->size <= 0 && opt->lobe == SS_LOBE_LAMBERT && size > 32)
+        size = 32; /* an irradiance cube: smooth, 32 per face resolves it (docs/sh.md) */
     if (size > src->size)
         return ss_error_set(err, SS_ERR_INVALID_ARG,
                             "prefilter: output size %d is larger than the source face size %d", size, src->size);
@@ -189,7 +194,7 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
             st = ss_error_set(err, SS_ERR_INTERRUPTED, "prefilter: interrupted");
             break;
         }
-        if (run.roughness[k] == 0.0 && opt->lobe != SS_LOBE_LAMBERT)
+        if (run.roughness[k] == 0.0 && opt->lobe == SS_LOBE_GGX)
             copy_unfiltered(&pyr, out, k);
         else if (reference || opt->method == SS_METHOD_REFERENCE)
             st = ss_method_reference(&run, k, err);

@@ -1,0 +1,138 @@
+/* Accuracy and speed of the default method (convolve) against the exact reference on a real map.
+ *
+ *   bench_convolve_accuracy MAP [--size N] [--threads T] [--tolerance EPS] [--face-size F]
+ *                               [--lobe ggx|charlie|lambert] [--cache DIR]
+ *
+ * Loads MAP (any layout ss_load_environment reads), runs ss_reference (cached in DIR, default
+ * /tmp, as raw floats keyed by map, sizes and lobe) and ss_prefilter with method convolve, and
+ * prints per level rel_l1, energy of both, seam and face-edge continuity (src/metrics). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "splitsum/io.h"
+#include "splitsum/metrics.h"
+#include "splitsum/prefilter.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int load_cache(const char *path, ss_cubemap *cm)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    size_t n = ss_cubemap_bytes(cm->size, cm->levels);
+    int ok = fread(cm->data, 1, n, f) == n;
+    fclose(f);
+    return ok;
+}
+
+static void save_cache(const char *path, const ss_cubemap *cm)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return;
+    fwrite(cm->data, 1, ss_cubemap_bytes(cm->size, cm->levels), f);
+    fclose(f);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s MAP [--size N] [--threads T] [--tolerance EPS] [--face-size F] "
+                        "[--lobe NAME] [--cache DIR]\n", argv[0]);
+        return 2;
+    }
+    const char *map = argv[1], *cache_dir = "/tmp";
+    ss_prefilter_options opt;
+    ss_prefilter_options_default(&opt);
+    opt.size = 128;
+    opt.threads = 2;
+    opt.method = SS_METHOD_CONVOLVE;
+    ss_load_options lo;
+    ss_load_options_default(&lo);
+    for (int i = 2; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--size"))
+            opt.size = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--threads"))
+            opt.threads = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--tolerance"))
+            opt.tolerance = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--face-size"))
+            lo.face_size = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--lobe"))
+            opt.lobe = (ss_lobe)ss_parse_lobe(argv[i + 1]);
+        else if (!strcmp(argv[i], "--cache"))
+            cache_dir = argv[i + 1];
+        else {
+            fprintf(stderr, "unknown option %s\n", argv[i]);
+            return 2;
+        }
+    }
+    ss_error err;
+    ss_cubemap src, ref, out;
+    if (ss_load_environment(map, &lo, &src, NULL, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+    }
+    if (opt.size > src.size)
+        opt.size = src.size;
+    const char *base = strrchr(map, '/');
+    base = base ? base + 1 : map;
+    char cache[4096];
+    snprintf(cache, sizeof cache, "%s/splitsum_ref_%s_%d_%d_%s.f32", cache_dir, base, src.size, opt.size,
+             ss_lobe_name(opt.lobe));
+
+    int levels = ss_prefilter_level_count(&opt, opt.size);
+    if (ss_cubemap_alloc(&ref, opt.size, levels, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+    }
+    if (load_cache(cache, &ref)) {
+        printf("reference: cached %s\n", cache);
+    } else {
+        ss_cubemap_free(&ref);
+        double t0 = now();
+        if (ss_reference(&src, &opt, &ref, &err) != SS_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            return 1;
+        }
+        printf("reference: %d from %d, %d threads: %.2f s\n", opt.size, src.size, opt.threads, now() - t0);
+        save_cache(cache, &ref);
+    }
+    double t0 = now();
+    if (ss_prefilter(&src, &opt, &out, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+    }
+    double t1 = now();
+    printf("convolve: %d from %d, %d threads, tolerance %g: %.3f s\n", opt.size, src.size, opt.threads,
+           opt.tolerance, t1 - t0);
+    printf("level width  rel_l1    energy    energy_ref  seam   edge   edge_ref\n");
+    double worst = 0, worst_e = 0;
+    for (int k = 0; k < out.levels; k++) {
+        ss_level_metrics m;
+        if (ss_compare_level(&out, &ref, k, &m, &err) != SS_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            return 1;
+        }
+        printf("%5d %5d  %.5f  %.6f  %.6f   %5.2f  %5.2f  %5.2f\n", k, m.width, m.rel_l1, m.energy, m.energy_ref,
+               m.seam.score, m.edge.score, m.edge_ref.score);
+        if (k > 0 && m.rel_l1 > worst)
+            worst = m.rel_l1;
+        if (k > 0 && fabs(m.energy / m.energy_ref - 1) > worst_e)
+            worst_e = fabs(m.energy / m.energy_ref - 1);
+    }
+    printf("worst rel_l1 %.5f, worst energy deviation %.5f\n", worst, worst_e);
+    ss_cubemap_free(&out);
+    ss_cubemap_free(&ref);
+    ss_cubemap_free(&src);
+    return 0;
+}

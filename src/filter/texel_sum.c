@@ -1,0 +1,321 @@
+/* Texel tree, kernel evaluation, blocked sums and sub-texel quadrature for the exact-sum
+ * methods. See texel_sum.h. */
+#include "texel_sum.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lobe.h"
+
+/* Charlie's sin(theta_h)^(1/a) underflows to 0 everywhere in double below a ~ 5e-4 (the whole
+ * weight then sits on a sliver at the horizon); the floor keeps the kernel finite and
+ * normalisable. */
+#define SS_CHARLIE_MIN_ALPHA 2e-3
+
+#define SS_TREE_ARRAYS 8
+
+ss_status ss_tree_build(ss_tree *t, const ss_cubemap *src, ss_error *err)
+{
+    memset(t, 0, sizeof *t);
+    t->src = src;
+    int levels = 1;
+    while (levels < src->levels) {
+        int w = ss_level_size(src->size, levels - 1);
+        if (w < 2 || (w & 1) || ss_level_size(src->size, levels) != w / 2)
+            break;
+        levels++;
+    }
+    size_t total = 0;
+    for (int p = 0; p < levels; p++) {
+        size_t w = (size_t)ss_level_size(src->size, p);
+        size_t n = 6 * w * w;
+        if (n > SIZE_MAX / sizeof(float) / SS_TREE_ARRAYS / 2 || total > SIZE_MAX / sizeof(float) / 2 - n * SS_TREE_ARRAYS)
+            return ss_error_set(err, SS_ERR_LIMIT, "prefilter: source face size %d too large for the texel tree",
+                                src->size);
+        total += n * SS_TREE_ARRAYS;
+    }
+    t->data = malloc(total * sizeof(float));
+    if (!t->data)
+        return ss_error_set(err, SS_ERR_NOMEM, "prefilter: cannot allocate %zu bytes for the texel tree",
+                            total * sizeof(float));
+    t->levels = levels;
+    float *q = t->data;
+    for (int p = 0; p < levels; p++) {
+        ss_tree_level *L = &t->lv[p];
+        int w = ss_level_size(src->size, p);
+        L->w = w;
+        L->n = 6 * (size_t)w * (size_t)w;
+        float **arr[SS_TREE_ARRAYS] = {&L->x, &L->y, &L->z, &L->om, &L->lr, &L->lg, &L->lb, &L->rho};
+        for (int a = 0; a < SS_TREE_ARRAYS; a++) {
+            *arr[a] = q;
+            q += L->n;
+        }
+        for (int y = 0; y < w; y++)
+            for (int x = 0; x < w; x++) {
+                double om = ss_texel_solid_angle(x, y, w);
+                /* The angle from a texel centre to its farthest corner is the same on every face
+                 * (the faces are rotations of one another in (s, t)): measure it on +X. */
+                double s0 = 2.0 * x / w - 1.0, s1 = 2.0 * (x + 1) / w - 1.0;
+                double t0 = 2.0 * y / w - 1.0, t1 = 2.0 * (y + 1) / w - 1.0;
+                double cs[4][2] = {{s0, t0}, {s1, t0}, {s0, t1}, {s1, t1}}, rho = 0, cd[3];
+                ss_face_st_to_dir(SS_FACE_PX, 0.5 * (s0 + s1), 0.5 * (t0 + t1), cd);
+                double nc = sqrt(cd[0] * cd[0] + cd[1] * cd[1] + cd[2] * cd[2]);
+                for (int c = 0; c < 4; c++) {
+                    double v[3];
+                    ss_face_st_to_dir(SS_FACE_PX, cs[c][0], cs[c][1], v);
+                    double nv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+                    double dot = (v[0] * cd[0] + v[1] * cd[1] + v[2] * cd[2]) / (nv * nc);
+                    double a = acos(dot > 1 ? 1 : dot);
+                    if (a > rho)
+                        rho = a;
+                }
+                float frho = (float)(rho * (1.0 + 1e-6) + 1e-6); /* never below the true radius */
+                for (int f = 0; f < 6; f++) {
+                    size_t i = ((size_t)f * w + y) * w + x;
+                    float d[3];
+                    ss_texel_dir(f, x, y, w, d);
+                    L->x[i] = d[0];
+                    L->y[i] = d[1];
+                    L->z[i] = d[2];
+                    L->om[i] = (float)om;
+                    const float *px = ss_cubemap_texel(src, p, f, x, y);
+                    L->lr[i] = (float)(px[0] * om);
+                    L->lg[i] = (float)(px[1] * om);
+                    L->lb[i] = (float)(px[2] * om);
+                    L->rho[i] = frho;
+                }
+            }
+    }
+    return SS_OK;
+}
+
+void ss_tree_free(ss_tree *t)
+{
+    free(t->data);
+    memset(t, 0, sizeof *t);
+}
+
+void ss_kernel_init(ss_kernel *k, ss_lobe lobe, ss_weight weight, double alpha)
+{
+    memset(k, 0, sizeof *k);
+    k->lobe = lobe;
+    k->weight = weight;
+    if (lobe == SS_LOBE_CHARLIE && alpha < SS_CHARLIE_MIN_ALPHA)
+        alpha = SS_CHARLIE_MIN_ALPHA;
+    k->alpha = alpha;
+    /* Only GGX has detail finer than the hemisphere near its axis (the l-lobe is ~2 alpha wide);
+     * Charlie and Lambert are smooth there. */
+    k->width = lobe == SS_LOBE_GGX ? alpha : 1.0;
+    if (lobe == SS_LOBE_GGX && weight == SS_WEIGHT_KARIS && alpha > 0) {
+        /* D (n.l) = a^2 c / (pi t^2), t = (n.h)^2 (a^2 - 1) + 1 = ((1 - c)(1 - a^2) + 2 a^2) / 2
+         * (Walter et al. 2007 with (n.h)^2 = (1 + c)/2). With 1 - c = e/2 and t = a^2 u:
+         * u = 1 + e (1 - a^2) / (4 a^2), W = c / u^2 = D (n.l) pi a^2: no pow, no sqrt. */
+        double a2 = alpha * alpha;
+        k->kind = 1;
+        k->k1 = (float)((1.0 - a2) / (4.0 * a2));
+    } else if (lobe == SS_LOBE_LAMBERT) {
+        k->kind = 2;
+    }
+}
+
+double ss_kernel_eval(const ss_kernel *k, double e)
+{
+    double c = 1.0 - 0.5 * e;
+    if (c <= 0.0)
+        return 0.0;
+    if (k->kind == 1) {
+        double u = 1.0 + (double)k->k1 * e;
+        return c / (u * u);
+    }
+    if (k->kind == 2)
+        return c;
+    return ss_lobe_weight(k->lobe, k->weight, k->alpha, c);
+}
+
+#define LANES 8
+#define BLOCK 1024
+
+/* The fast kernels in float. Each block is summed in LANES float lanes (so gcc can vectorise
+ * without reassociating), then the lanes are added to the double totals in a fixed order. */
+static void accumulate_fast(int kind, float k1, const float *restrict x, const float *restrict y,
+                            const float *restrict z, const float *restrict om, const float *restrict lr,
+                            const float *restrict lg, const float *restrict lb, size_t n, const float d[3],
+                            double acc[4])
+{
+    const float nx = d[0], ny = d[1], nz = d[2];
+    for (size_t b = 0; b < n; b += BLOCK) {
+        size_t end = b + BLOCK < n ? b + BLOCK : n, i = b;
+        float aw[LANES] = {0}, ar[LANES] = {0}, ag[LANES] = {0}, ab[LANES] = {0};
+        if (kind == 1) {
+            for (; i + LANES <= end; i += LANES)
+#pragma GCC ivdep
+                for (int l = 0; l < LANES; l++) {
+                    float dx = nx - x[i + l], dy = ny - y[i + l], dz = nz - z[i + l];
+                    float e = dx * dx + dy * dy + dz * dz;
+                    float c = 1.0f - 0.5f * e;
+                    c = c > 0.0f ? c : 0.0f;
+                    float u = 1.0f + k1 * e;
+                    float w = c / (u * u);
+                    aw[l] += w * om[i + l];
+                    ar[l] += w * lr[i + l];
+                    ag[l] += w * lg[i + l];
+                    ab[l] += w * lb[i + l];
+                }
+        } else {
+            for (; i + LANES <= end; i += LANES)
+#pragma GCC ivdep
+                for (int l = 0; l < LANES; l++) {
+                    float c = nx * x[i + l] + ny * y[i + l] + nz * z[i + l];
+                    float w = c > 0.0f ? c : 0.0f;
+                    aw[l] += w * om[i + l];
+                    ar[l] += w * lr[i + l];
+                    ag[l] += w * lg[i + l];
+                    ab[l] += w * lb[i + l];
+                }
+        }
+        for (; i < end; i++) {
+            float w;
+            if (kind == 1) {
+                float dx = nx - x[i], dy = ny - y[i], dz = nz - z[i];
+                float e = dx * dx + dy * dy + dz * dz;
+                float c = 1.0f - 0.5f * e, u = 1.0f + k1 * e;
+                w = c > 0.0f ? c / (u * u) : 0.0f;
+            } else {
+                float c = nx * x[i] + ny * y[i] + nz * z[i];
+                w = c > 0.0f ? c : 0.0f;
+            }
+            aw[0] += w * om[i];
+            ar[0] += w * lr[i];
+            ag[0] += w * lg[i];
+            ab[0] += w * lb[i];
+        }
+        double sw = 0, sr = 0, sg = 0, sb = 0;
+        for (int l = 0; l < LANES; l++) {
+            sw += aw[l];
+            sr += ar[l];
+            sg += ag[l];
+            sb += ab[l];
+        }
+        acc[0] += sw;
+        acc[1] += sr;
+        acc[2] += sg;
+        acc[3] += sb;
+    }
+}
+
+void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, const float *z, const float *om,
+                          const float *lr, const float *lg, const float *lb, size_t n, const float d[3],
+                          double acc[4])
+{
+    if (k->kind != 0) {
+        accumulate_fast(k->kind, k->k1, x, y, z, om, lr, lg, lb, n, d, acc);
+        return;
+    }
+    for (size_t b = 0; b < n; b += BLOCK) {
+        size_t end = b + BLOCK < n ? b + BLOCK : n;
+        double sw = 0, sr = 0, sg = 0, sb = 0;
+        for (size_t i = b; i < end; i++) {
+            double dx = d[0] - x[i], dy = d[1] - y[i], dz = d[2] - z[i];
+            double w = ss_kernel_eval(k, dx * dx + dy * dy + dz * dz);
+            sw += w * om[i];
+            sr += w * lr[i];
+            sg += w * lg[i];
+            sb += w * lb[i];
+        }
+        acc[0] += sw;
+        acc[1] += sr;
+        acc[2] += sg;
+        acc[3] += sb;
+    }
+}
+
+double ss_texel_integral(const ss_kernel *k, int face, int x, int y, int w, int s, double omega, const double d[3])
+{
+    double h = 2.0 / ((double)w * s), s0 = 2.0 * x / w - 1.0, t0 = 2.0 * y / w - 1.0;
+    double sum_wj = 0, sum_j = 0;
+    for (int j = 0; j < s; j++) {
+        double t = t0 + (j + 0.5) * h;
+        for (int i = 0; i < s; i++) {
+            double sc = s0 + (i + 0.5) * h, v[3];
+            ss_face_st_to_dir(face, sc, t, v);
+            double r2 = 1.0 + sc * sc + t * t, inv = 1.0 / sqrt(r2);
+            double jac = inv * inv * inv; /* d Omega = ds dt / (1 + s^2 + t^2)^(3/2) */
+            double ex = d[0] - v[0] * inv, ey = d[1] - v[1] * inv, ez = d[2] - v[2] * inv;
+            sum_wj += ss_kernel_eval(k, ex * ex + ey * ey + ez * ez) * jac;
+            sum_j += jac;
+        }
+    }
+    return omega * sum_wj / sum_j;
+}
+
+#define SS_SUBTEXEL_MAX 64
+
+static int subdivision(const ss_kernel *k, double q, double omega, double e)
+{
+    double psi = 2.0 * asin(fmin(1.0, 0.5 * sqrt(e)));
+    double s = ceil(q * sqrt(omega) / (k->width + psi));
+    return s < 1 ? 1 : s > SS_SUBTEXEL_MAX ? SS_SUBTEXEL_MAX : (int)s;
+}
+
+double ss_subtexel_radius(const ss_kernel *k, const ss_tree *t, double q)
+{
+    /* The largest level-0 texel is at a face centre. */
+    double maxom = 0;
+    const ss_tree_level *L = &t->lv[0];
+    for (size_t i = 0; i < L->n; i++)
+        if (L->om[i] > maxom)
+            maxom = L->om[i];
+    return q * sqrt(maxom) - k->width;
+}
+
+void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double radius, const double d[3],
+                         double acc[4])
+{
+    if (radius <= 0)
+        return;
+    int top = t->levels - 1, wt = t->lv[top].w;
+    int stack[4 * SS_MAX_LEVELS + 4][4]; /* level, face, x, y */
+    for (int f = 0; f < 6; f++)
+        for (int ty = 0; ty < wt; ty++)
+            for (int tx = 0; tx < wt; tx++) {
+                int sp = 0;
+                stack[sp][0] = top;
+                stack[sp][1] = f;
+                stack[sp][2] = tx;
+                stack[sp][3] = ty;
+                sp++;
+                while (sp > 0) {
+                    sp--;
+                    int p = stack[sp][0], x = stack[sp][2], y = stack[sp][3];
+                    const ss_tree_level *L = &t->lv[p];
+                    size_t i = ((size_t)f * L->w + y) * L->w + x;
+                    double ex = d[0] - L->x[i], ey = d[1] - L->y[i], ez = d[2] - L->z[i];
+                    double e = ex * ex + ey * ey + ez * ez;
+                    double ang = 2.0 * asin(fmin(1.0, 0.5 * sqrt(e)));
+                    if (ang - L->rho[i] > radius)
+                        continue;
+                    if (p > 0) {
+                        for (int c = 0; c < 4; c++) {
+                            stack[sp][0] = p - 1;
+                            stack[sp][1] = f;
+                            stack[sp][2] = 2 * x + (c & 1);
+                            stack[sp][3] = 2 * y + (c >> 1);
+                            sp++;
+                        }
+                        continue;
+                    }
+                    int s = subdivision(k, q, L->om[i], e);
+                    if (s <= 1)
+                        continue;
+                    double om = L->om[i];
+                    double dw = ss_texel_integral(k, f, x, y, L->w, s, om, d) - ss_kernel_eval(k, e) * om;
+                    const float *px = ss_cubemap_texel(t->src, 0, f, x, y);
+                    acc[0] += dw;
+                    acc[1] += dw * px[0];
+                    acc[2] += dw * px[1];
+                    acc[3] += dw * px[2];
+                }
+            }
+}

@@ -1,0 +1,75 @@
+/* Shared machinery of the exact-sum methods (reference, convolve). Internal header.
+ *
+ *  - a texel tree: the source pyramid as per-level SoA arrays (unit centre, exact solid angle,
+ *    L * Omega, angular radius) so inner loops are a dot product, the kernel and accumulation;
+ *  - the kernel W(n.l) up to a constant factor (the factor cancels in LD), evaluated from
+ *    e = |n - l|^2 = 2 (1 - n.l) so narrow lobes keep their precision near the axis;
+ *  - the blocked, vectorisable sum  acc += (sum W Omega, sum W L Omega)  in a fixed order;
+ *  - sub-texel quadrature of the narrow lobe over level-0 texels near the lobe axis. */
+#ifndef SS_FILTER_TEXEL_SUM_H
+#define SS_FILTER_TEXEL_SUM_H
+
+#include <stddef.h>
+
+#include "splitsum/cubemap.h"
+#include "splitsum/prefilter.h"
+
+typedef struct ss_tree_level {
+    int w;                /* face width */
+    size_t n;             /* 6 w^2 texels, index (face * w + y) * w + x */
+    float *x, *y, *z;     /* unit direction through the texel centre */
+    float *om;            /* exact solid angle */
+    float *lr, *lg, *lb;  /* mean radiance times the solid angle */
+    float *rho;           /* angle from the centre to the farthest texel corner */
+} ss_tree_level;
+
+typedef struct ss_tree {
+    int levels;           /* levels 0 .. levels-1 halve exactly, so a node's 4 children partition it */
+    ss_tree_level lv[SS_MAX_LEVELS];
+    const ss_cubemap *src;
+    float *data;
+} ss_tree;
+
+ss_status ss_tree_build(ss_tree *t, const ss_cubemap *src, ss_error *err);
+void ss_tree_free(ss_tree *t);
+
+typedef struct ss_kernel {
+    ss_lobe lobe;
+    ss_weight weight;
+    double alpha;  /* as used (Charlie floored, see texel_sum.c) */
+    double width;  /* angular scale of the lobe's detail near its axis */
+    int kind;      /* fast path: 0 generic (ss_lobe_weight), 1 GGX karis, 2 Lambert */
+    float k1;      /* GGX karis: W = c / (1 + k1 e)^2 */
+} ss_kernel;
+
+void ss_kernel_init(ss_kernel *k, ss_lobe lobe, ss_weight weight, double alpha);
+
+/* W for e = |n - l|^2 (c = 1 - e/2), up to the kernel's constant factor; 0 below the horizon. */
+double ss_kernel_eval(const ss_kernel *k, double e);
+
+/* acc[0] += sum_i W_i om_i, acc[1..3] += sum_i W_i (L om)_i over n texels of a level's arrays
+ * (or of a gathered SoA with the same layout), for the unit output direction d. Summed in float
+ * lanes over fixed blocks and added in double: the result depends only on the inputs. */
+void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, const float *z, const float *om,
+                          const float *lr, const float *lg, const float *lb, size_t n, const float d[3],
+                          double acc[4]);
+
+/* Sub-texel quadrature: the exact integral of a piecewise-constant source is
+ * sum_j L_j Int_{texel j} W, so near the axis of a narrow lobe each level-0 texel j gets an
+ * s_j x s_j subdivision, s_j = ceil(q sqrt(Omega_j) / (width + psi_j)) (psi_j: its angle from d).
+ * Returns the angular radius beyond which s_j = 1 everywhere (<= 0: no texel is subdivided). */
+double ss_subtexel_radius(const ss_kernel *k, const ss_tree *t, double q);
+
+/* Adds sum_j L_j (Int_j W - W(c_j) Omega_j) and the same for the weights over the level-0 texels
+ * within `radius` of d (double precision throughout). */
+void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double radius, const double d[3],
+                         double acc[4]);
+
+/* Int_{texel} W by an s x s midpoint rule in face coordinates with the exact Jacobian
+ * (1 + s^2 + t^2)^(-3/2), the weights rescaled to the exact texel solid angle `omega`. */
+double ss_texel_integral(const ss_kernel *k, int face, int x, int y, int w, int s, double omega, const double d[3]);
+
+/* Default sub-texel quality (measured: see tests/test_reference.c). */
+#define SS_SUBTEXEL_Q 8.0
+
+#endif

@@ -1,0 +1,122 @@
+/* The seam score (NOTES section 4): a column or row boundary whose mean error step stands out
+ * against the boundaries next to it. A frame that flips sign along a great circle (HDRP's
+ * signed pixar frame at z = 0) makes the error jump across one boundary while the steps around
+ * it stay at the level of the noise, so the ratio finds it; smooth or evenly noisy error keeps
+ * every ratio near 1. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "luminance.h"
+
+const char *ss_face_name(int face)
+{
+    static const char *const names[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+    return face >= 0 && face < 6 ? names[face] : "?";
+}
+
+/* Median of n <= 4 values (mean of the two middle ones for an even count). */
+static double median_small(double *v, int n)
+{
+    for (int i = 1; i < n; i++) /* insertion sort: n is at most 4 */
+        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
+            double t = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = t;
+        }
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* Step profile of one face along one axis: step[b] for boundaries b = 1..w-1. */
+static void step_profile(const double *face, int w, int axis, double *step)
+{
+    for (int b = 1; b < w; b++) {
+        double acc = 0.0;
+        for (int k = 0; k < w; k++) {
+            double cur = axis == SS_SEAM_COLUMNS ? face[(size_t)k * w + b] : face[(size_t)b * w + k];
+            double prev = axis == SS_SEAM_COLUMNS ? face[(size_t)k * w + b - 1] : face[(size_t)(b - 1) * w + k];
+            acc += fabs(cur - prev);
+        }
+        step[b] = acc / w;
+    }
+}
+
+ss_status ss_seam_score_image(const double *e, int w, double scale, ss_seam_result *res, ss_error *err)
+{
+    if (!e || !res || w < 1)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "seam: invalid arguments");
+    res->score = NAN;
+    res->face = res->axis = res->index = -1;
+    for (int f = 0; f < 6; f++)
+        for (int a = 0; a < 2; a++) {
+            res->face_score[f] = NAN;
+            res->face_axis_score[f][a] = NAN;
+            res->face_axis_index[f][a] = -1;
+        }
+    if (w < SS_SEAM_MIN_WIDTH)
+        return SS_OK;
+    double *step = malloc(sizeof *step * (size_t)w);
+    if (!step)
+        return ss_error_set(err, SS_ERR_NOMEM, "seam: out of memory for a %d-texel profile", w);
+    double eps = 1e-9 * fabs(scale) + 1e-300;
+    for (int f = 0; f < 6; f++) {
+        const double *face = e + (size_t)f * w * w;
+        for (int a = 0; a < 2; a++) {
+            step_profile(face, w, a, step);
+            double best = -1.0;
+            int best_b = -1;
+            for (int b = 1; b < w; b++) {
+                double nb[4];
+                int n = 0;
+                for (int d = -2; d <= 2; d++) {
+                    int j = b + d;
+                    if (d != 0 && j >= 1 && j <= w - 1)
+                        nb[n++] = step[j];
+                }
+                double score = (step[b] + eps) / (median_small(nb, n) + eps);
+                if (score > best) {
+                    best = score;
+                    best_b = b;
+                }
+            }
+            res->face_axis_score[f][a] = best;
+            res->face_axis_index[f][a] = best_b;
+            if (!(res->face_score[f] >= best))
+                res->face_score[f] = best;
+            if (!(res->score >= best)) {
+                res->score = best;
+                res->face = f;
+                res->axis = a;
+                res->index = best_b;
+            }
+        }
+    }
+    free(step);
+    return SS_OK;
+}
+
+static int same_shape(const ss_cubemap *a, const ss_cubemap *b, int level)
+{
+    return a && b && a->data && b->data && a->size == b->size && a->levels == b->levels && level >= 0 &&
+           level < a->levels;
+}
+
+ss_status ss_seam_score(const ss_cubemap *out, const ss_cubemap *ref, int level, ss_seam_result *res,
+                        ss_error *err)
+{
+    if (!same_shape(out, ref, level) || !res)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "seam: cubemaps differ in size or levels, or level %d is absent",
+                            level);
+    int w = ss_level_size(out->size, level);
+    if (w < SS_SEAM_MIN_WIDTH)
+        return ss_seam_score_image(&(double){0.0}, w, 0.0, res, err);
+    size_t n = (size_t)6 * w * w;
+    double *e = malloc(sizeof *e * n);
+    if (!e)
+        return ss_error_set(err, SS_ERR_NOMEM, "seam: out of memory for a %dx%d error image", w, w);
+    const float *po = out->level[level], *pr = ref->level[level];
+    for (size_t i = 0; i < n; i++)
+        e[i] = ss_luma(po + 4 * i) - ss_luma(pr + 4 * i);
+    ss_status st = ss_seam_score_image(e, w, ss_level_mean_luminance(ref, level), res, err);
+    free(e);
+    return st;
+}

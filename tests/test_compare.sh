@@ -1,0 +1,61 @@
+#!/bin/bash
+# splitsum compare: table and JSON output, identical inputs, shape mismatches, usage errors.
+set -u
+: "${SPLITSUM:?}" "${SS_SHARED_DATA:?}" "${SS_TEST_TMP:?}"
+map="$SS_SHARED_DATA/env/rgbe/pmndrs_studio_512.hdr"
+[ -f "$map" ] || { echo "test_compare: skipped: $map absent"; exit 77; }
+dir="$SS_TEST_TMP/compare"
+mkdir -p "$dir"
+fail=0
+check() { if ! eval "$1"; then echo "FAIL: $2"; fail=1; fi; }
+
+"$SPLITSUM" convert "$map" -o "$dir/f32.ktx2" --size 32 --pixel rgba32f >/dev/null || { echo "convert failed"; exit 1; }
+"$SPLITSUM" convert "$map" -o "$dir/f16.ktx2" --size 32 --pixel rgba16f >/dev/null || { echo "convert failed"; exit 1; }
+"$SPLITSUM" convert "$map" -o "$dir/small.ktx2" --size 16 --pixel rgba32f >/dev/null || { echo "convert failed"; exit 1; }
+
+# identical: every rel_l1 is exactly 0, seam exactly 1 on the 32-wide level
+out=$("$SPLITSUM" compare "$dir/f32.ktx2" "$dir/f32.ktx2"); rc=$?
+check "[ $rc -eq 0 ]" "identical compare exits 0 (got $rc)"
+rows=$(printf '%s\n' "$out" | awk '$1 ~ /^[0-9]+$/' | wc -l)
+check "[ $rows -eq 6 ]" "one table row per level (6 levels for 32), got $rows"
+nonzero=$(printf '%s\n' "$out" | awk '$1 ~ /^[0-9]+$/ && $4 != "0.000e+00"' | wc -l)
+check "[ $nonzero -eq 0 ]" "identical files give rel_l1 = 0 on every level"
+check "printf '%s\n' \"\$out\" | awk '\$1 == 0 && \$9 == \"1.00\"' | grep -q ." "seam of identical level 0 is 1.00"
+
+# half vs float: small but nonzero error; JSON well-formed with the documented keys
+json=$("$SPLITSUM" compare "$dir/f16.ktx2" "$dir/f32.ktx2" --json); rc=$?
+check "[ $rc -eq 0 ]" "json compare exits 0 (got $rc)"
+if command -v python3 >/dev/null 2>&1; then
+    printf '%s' "$json" | python3 -c '
+import json, sys
+d = json.load(sys.stdin)
+assert d["size"] == 32 and d["levels"] == 6 and len(d["results"]) == 6, "shape"
+for r in d["results"]:
+    for k in ("level", "width", "roughness", "rel_l1", "rel_l1_rgb", "rmse", "max_abs", "mean", "mean_ref",
+              "energy", "energy_ref", "seam", "edge", "edge_ref"):
+        assert k in r, k
+    assert 0 < r["rel_l1"] < 1e-3, ("half rounding", r["rel_l1"])
+    assert abs(r["energy_ref"] - r["energy"]) < 1e-3
+assert d["results"][0]["seam"]["face"] in ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
+assert d["results"][1]["seam"] is None  # 16 wide: undefined
+' || { echo "FAIL: JSON output"; fail=1; }
+else
+    check "printf '%s' \"\$json\" | grep -q '\"results\"'" "JSON has results"
+fi
+out=$("$SPLITSUM" compare "$dir/f16.ktx2" "$dir/f32.ktx2" --channels); rc=$?
+check "[ $rc -eq 0 ] && printf '%s' \"\$out\" | grep -q rel_l1_B" "--channels adds per-channel columns"
+
+# shape mismatch: clear error, exit 1
+err=$("$SPLITSUM" compare "$dir/f32.ktx2" "$dir/small.ktx2" 2>&1 >/dev/null); rc=$?
+check "[ $rc -eq 1 ]" "size mismatch exits 1 (got $rc)"
+check "printf '%s' \"\$err\" | grep -q 'same size and level count'" "size mismatch message: $err"
+# usage errors: exit 2; unreadable file: exit 1
+"$SPLITSUM" compare "$dir/f32.ktx2" >/dev/null 2>&1; rc=$?
+check "[ $rc -eq 2 ]" "one argument exits 2 (got $rc)"
+"$SPLITSUM" compare "$dir/f32.ktx2" "$dir/f32.ktx2" --bogus >/dev/null 2>&1; rc=$?
+check "[ $rc -eq 2 ]" "unknown option exits 2 (got $rc)"
+"$SPLITSUM" compare "$dir/f32.ktx2" "$dir/absent.ktx2" >/dev/null 2>&1; rc=$?
+check "[ $rc -eq 1 ]" "missing file exits 1 (got $rc)"
+
+[ $fail -eq 0 ] && echo "test_compare: ok"
+exit $fail
