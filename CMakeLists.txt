@@ -88,7 +88,7 @@ if(SPLITSUM_TESTS)
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     target_compile_options(${name} PRIVATE ${SS_WARNINGS})
     target_compile_definitions(${name} PRIVATE SS_SHARED_DATA="${SS_SHARED_DATA}"
-      SS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/testtmp")
+      SS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/testtmp" SS_CLI="$<TARGET_FILE:splitsum_cli>")
     target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
     add_test(NAME ${name} COMMAND ${name})
     set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
@@ -115,6 +115,9 @@ if(SPLITSUM_BENCH)
 endif()
 
 if(SPLITSUM_FUZZ)
+  # libFuzzer targets (clang): the library gets coverage instrumentation and the sanitizers.
+  target_compile_options(splitsum PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_link_options(splitsum INTERFACE -fsanitize=address,undefined)
   file(GLOB SS_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/fuzz_*.c)
   foreach(src ${SS_FUZZ_SOURCES})
     get_filename_component(name ${src} NAME_WE)

@@ -12,6 +12,7 @@
  *                   [--sweep-method brdf] [--threads 2] [--cache DIR] [--save DIR] [--no-sweep]
  *                   [--no-levels]
  */
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -97,9 +98,36 @@ static void default_data(char *buf, size_t n)
     snprintf(buf, n, "%s/../shared/data", src);
 }
 
-static const char *const default_maps[] = {"env/rgbe/pmndrs_studio_512.hdr", "env/rgbe/blender_studio_1k.hdr",
-                                           "env/rgbe/blender_sunrise_1k.hdr", "env/rgbe/blender_forest_1k.hdr",
-                                           "skyfantasy"};
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* The default map list: every .hdr file in env/rgbe of the data folder (sorted), then skyfantasy. */
+static int default_maps(const char *data, const char **maps, int max)
+{
+    static char names[MAX_LIST][300];
+    char dir[1100];
+    snprintf(dir, sizeof dir, "%s/env/rgbe", data);
+    int n = 0;
+    DIR *d = opendir(dir);
+    if (d) {
+        struct dirent *e;
+        while ((e = readdir(d)) && n < max - 1 && n < MAX_LIST) {
+            size_t len = strlen(e->d_name);
+            if (len > 4 && len < 200 && strcmp(e->d_name + len - 4, ".hdr") == 0) {
+                snprintf(names[n], sizeof names[n], "env/rgbe/%s", e->d_name);
+                maps[n] = names[n];
+                n++;
+            }
+        }
+        closedir(d);
+    }
+    qsort(maps, (size_t)n, sizeof *maps, cmp_str);
+    if (n < max)
+        maps[n++] = "skyfantasy";
+    return n;
+}
 
 /* The skyfantasy faces (Quake/Cube2 names). Their orientation is undocumented; this order
  * (rt lf up dn bk ft as +X -X +Y -Y +Z -Z) is a plausible one, and the bench only needs a
@@ -435,8 +463,7 @@ static int parse_args(int argc, char **argv, bench_cfg *c)
     memset(c, 0, sizeof *c);
     default_data(c->data, sizeof c->data);
     snprintf(c->cache, sizeof c->cache, "bench-cache");
-    for (size_t i = 0; i < sizeof default_maps / sizeof default_maps[0]; i++)
-        c->maps[c->nmaps++] = default_maps[i];
+    int have_maps = 0;
     c->sizes[0] = 128;
     c->nsizes = 1;
     c->source = 0;
@@ -473,6 +500,7 @@ static int parse_args(int argc, char **argv, bench_cfg *c)
         } else if (strcmp(a, "--maps") == 0) {
             TAKE(maps_buf);
             c->nmaps = split(maps_buf, c->maps, MAX_LIST);
+            have_maps = 1;
         } else if (strcmp(a, "--methods") == 0) {
             TAKE(methods_buf);
             c->nmethods = split(methods_buf, c->methods, MAX_LIST);
@@ -506,6 +534,8 @@ static int parse_args(int argc, char **argv, bench_cfg *c)
         }
 #undef TAKE
     }
+    if (!have_maps)
+        c->nmaps = default_maps(c->data, c->maps, MAX_LIST);
     if (c->source < 0 || c->source > 8192) {
         fprintf(stderr, "bench_prefilter: --source must be a face size in 1..8192 (0: the map's own, at most 256)\n");
         return 0;

@@ -1,11 +1,447 @@
-/* PLACEHOLDER: replaced by the real command. */
+/* splitsum bake: the complete engine-ready set (GGX and Charlie LD, Lambert irradiance cube, SH
+ * irradiance, DFG table, previews) into one folder, with a manifest naming every file. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
 #include "args.h"
 #include "commands.h"
+#include "splitsum/io.h"
+#include "splitsum/lut.h"
+#include "splitsum/prefilter.h"
+#include "splitsum/sh.h"
+
+#define BAKE_PHASES 8
+
+static void bake_usage(FILE *out)
+{
+    fprintf(out,
+            "usage: splitsum bake [IN] -o DIR [options]\n"
+            "  IN                  environment (default: the built-in procedural sky)\n"
+            "  -o DIR              output folder (created if missing)\n"
+            "  --size N            GGX cube face size (default: 256 for the built-in sky, else the\n"
+            "                      source face size capped at 256)\n"
+            "  --charlie-size N    Charlie cube face size (default min(size, 32): the exact-sum\n"
+            "                      method's cost grows with out x source texels; sheen lobes are wide)\n"
+            "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
+            "  --lut-size N        DFG table size (default 128)\n"
+            "  --rotate DEG        equirect rotation about +Y\n"
+            "  --threads T         worker threads (default: all CPUs)\n"
+            "  --quiet             no progress output\n"
+            "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr preview_ggx.png\n"
+            "preview_source.png manifest.json.\n");
+}
+
+/* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
+
+typedef struct progress {
+    int quiet, tty, phase;
+    const char *name;
+    struct timespec t0;
+} progress;
+
+static double elapsed(const progress *p)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)(t.tv_sec - p->t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - p->t0.tv_nsec);
+}
+
+static void progress_draw(progress *p, double fraction)
+{
+    if (p->quiet || !p->tty)
+        return;
+    double total = ((double)p->phase + (fraction < 0 ? 0 : fraction > 1 ? 1 : fraction)) / BAKE_PHASES;
+    char bar[31];
+    int fill = (int)(total * 30.0 + 0.5);
+    for (int i = 0; i < 30; i++)
+        bar[i] = i < fill ? '#' : '.';
+    bar[30] = '\0';
+    fprintf(stderr, "\r[%s] %3.0f%% %-28s %6.1f s", bar, 100.0 * total, p->name, elapsed(p));
+    fflush(stderr);
+}
+
+static void progress_phase(progress *p, int phase, const char *name)
+{
+    p->phase = phase;
+    p->name = name;
+    if (p->quiet)
+        return;
+    if (p->tty)
+        progress_draw(p, 0.0);
+    else
+        fprintf(stderr, "bake: [%d/%d] %s (%.1f s)\n", phase + 1, BAKE_PHASES, name, elapsed(p));
+}
+
+static void progress_cb(void *user, double fraction)
+{
+    progress_draw(user, fraction);
+}
+
+static void progress_end(progress *p)
+{
+    if (p->quiet)
+        return;
+    if (p->tty) {
+        p->phase = BAKE_PHASES;
+        p->name = "done";
+        progress_draw(p, 0.0);
+        fputc('\n', stderr);
+    } else
+        fprintf(stderr, "bake: done in %.1f s\n", elapsed(p));
+}
+
+/* ---- helpers ---- */
+
+static int make_dirs(const char *dir)
+{
+    char buf[4096];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof buf)
+        return -1;
+    memcpy(buf, dir, n + 1);
+    for (size_t i = 1; i <= n; i++)
+        if (buf[i] == '/' || buf[i] == '\0') {
+            char c = buf[i];
+            buf[i] = '\0';
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return -1;
+            buf[i] = c;
+        }
+    struct stat st;
+    return stat(dir, &st) == 0 && S_ISDIR(st.st_mode) ? 0 : -1;
+}
+
+static int join(char *out, size_t n, const char *dir, const char *name)
+{
+    int w = snprintf(out, n, "%s/%s", dir, name);
+    return w > 0 && (size_t)w < n;
+}
+
+/* A cube whose level 0 is the pyramid level of `src` with face width `size` (src's own level 0
+ * when no level matches), with its mips rebuilt. */
+static ss_status level_copy(const ss_cubemap *src, int size, ss_cubemap *out, ss_error *err)
+{
+    int k = 0;
+    while (k + 1 < src->levels && ss_level_size(src->size, k) > size)
+        k++;
+    int w = ss_level_size(src->size, k);
+    ss_status st = ss_cubemap_alloc(out, w, 0, err);
+    if (st != SS_OK)
+        return st;
+    memcpy(out->level[0], src->level[k], (size_t)6 * w * w * 4 * sizeof(float));
+    ss_cubemap_build_mips(out, 0);
+    return SS_OK;
+}
+
+/* JSON string contents: escapes quotes, backslashes and control characters. */
+static void json_str(FILE *fp, const char *s)
+{
+    fputc('"', fp);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(fp, "\\%c", c);
+        else if (c < 32)
+            fprintf(fp, "\\u%04x", c);
+        else
+            fputc(c, fp);
+    }
+    fputc('"', fp);
+}
+
+typedef struct cube_entry {
+    const char *file, *lobe;
+    char levels_json[2048];
+    int size, levels;
+} cube_entry;
+
+static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o, const char *dir, cube_entry *ce,
+                           ss_cubemap *keep, ss_error *err)
+{
+    ss_cubemap out;
+    ss_status st = ss_prefilter(src, o, &out, err);
+    if (st != SS_OK)
+        return st;
+    ce->lobe = ss_lobe_name(o->lobe);
+    ce->size = out.size;
+    ce->levels = out.levels;
+    if (ss_levels_json(o, out.levels, ce->levels_json, sizeof ce->levels_json) < 0) {
+        ss_cubemap_free(&out);
+        return ss_error_set(err, SS_ERR_LIMIT, "bake: level metadata does not fit");
+    }
+    char path[4096];
+    if (!join(path, sizeof path, dir, ce->file)) {
+        ss_cubemap_free(&out);
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+    }
+    ss_save_options so;
+    ss_save_options_default(&so);
+    ss_kv kv = {"splitsum.levels", ce->levels_json};
+    so.format = SS_FILE_KTX2;
+    so.kv = &kv;
+    so.kv_count = 1;
+    st = ss_save_cubemap(path, &out, &so, err);
+    if (st == SS_OK && keep)
+        *keep = out;
+    else
+        ss_cubemap_free(&out);
+    return st;
+}
+
+static ss_status write_manifest(const char *dir, const char *input, int src_size, const cube_entry *cubes, int ncubes,
+                                const ss_lut_options *lo, const ss_sh_meta *shm, int bands, ss_error *err)
+{
+    char path[4096], tmp[4200];
+    if (!join(path, sizeof path, dir, "manifest.json") || snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+    FILE *fp = fopen(tmp, "w");
+    if (!fp)
+        return ss_error_set(err, SS_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
+    char lut_json[1024];
+    ss_lut_json(lo, lut_json, sizeof lut_json);
+    fprintf(fp, "{\n  \"generator\": \"splitsum %s\",\n  \"source\": {\"input\": ", SPLITSUM_VERSION);
+    json_str(fp, input);
+    fprintf(fp, ", \"face_size\": %d},\n", src_size);
+    fprintf(fp, "  \"conventions\": {\"face_order\": \"+X,-X,+Y,-Y,+Z,-Z\", \"orientation\": \"rd\", "
+                "\"up\": \"+Y\", \"radiance\": \"linear, scene-referred\", "
+                "\"ld\": \"LD(n) = Int L(l) W(n,l) dl / Int W(n,l) dl with n = v (Karis 2013)\"},\n");
+    fprintf(fp, "  \"files\": [\n");
+    for (int i = 0; i < ncubes; i++)
+        fprintf(fp,
+                "    {\"file\": \"%s\", \"kind\": \"cubemap\", \"format\": \"ktx2\", \"pixel\": \"rgba16f\", "
+                "\"size\": %d, \"levels\": %d, \"lobe\": \"%s\", \"face_order\": \"+X,-X,+Y,-Y,+Z,-Z\", "
+                "\"orientation\": \"rd\", \"splitsum.levels\": %s},\n",
+                cubes[i].file, cubes[i].size, cubes[i].levels, cubes[i].lobe, cubes[i].levels_json);
+    fprintf(fp,
+            "    {\"file\": \"sh.json\", \"kind\": \"sh\", \"format\": \"json\", \"bands\": %d, "
+            "\"order\": \"index l(l+1)+m, m = -l..l\", \"normalisation\": \"real orthonormal SH, no "
+            "Condon-Shortley phase, cubemap frame, z polar\", \"quantity\": \"%s\", \"window\": \"%s\", "
+            "\"cutoff\": %.6g},\n",
+            bands, shm->irradiance ? "irradiance (Lambert diffuse = albedo E / pi)" : "radiance",
+            ss_sh_window_name(shm->window), shm->cutoff);
+    fprintf(fp, "    {\"file\": \"dfg.ktx2\", \"kind\": \"lut\", \"format\": \"ktx2\", \"pixel\": \"rgba16f\", "
+                "\"splitsum.lut\": %s},\n",
+            lut_json);
+    fprintf(fp, "    {\"file\": \"dfg.exr\", \"kind\": \"lut\", \"format\": \"exr\", \"pixel\": \"half\", "
+                "\"row0\": \"top row of the image = first row of dfg.ktx2\", \"splitsum.lut\": %s},\n",
+            lut_json);
+    fprintf(fp, "    {\"file\": \"preview_ggx.png\", \"kind\": \"preview\", \"format\": \"png\", "
+                "\"content\": \"ggx.ktx2, all levels side by side, ACES-tonemapped sRGB\"},\n");
+    fprintf(fp, "    {\"file\": \"preview_source.png\", \"kind\": \"preview\", \"format\": \"png\", "
+                "\"content\": \"the source, horizontal cross, ACES-tonemapped sRGB\"}\n  ]\n}\n");
+    int bad = ferror(fp);
+    if (fflush(fp) != 0 || fsync(fileno(fp)) != 0)
+        bad = 1;
+    if (fclose(fp) != 0)
+        bad = 1;
+    if (bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return ss_error_set(err, SS_ERR_IO, "%s: write failed", path);
+    }
+    return SS_OK;
+}
 
 int cmd_bake(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    cli_error("bake: not available in this build yet");
-    return CLI_FAIL;
+    const char *in = NULL, *dir = NULL, *v;
+    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0;
+    double rotate = 0.0;
+    for (int i = 1; i < argc; i++) {
+        int r;
+        if (cli_is_help(argv[i])) {
+            bake_usage(stdout);
+            return CLI_OK;
+        }
+        if ((r = cli_opt(argc, argv, &i, "-o", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            dir = v;
+        } else if ((r = cli_opt(argc, argv, &i, "--size", &v)) != 0) {
+            if (r < 0 || !cli_int("--size", v, 1, 4096, &size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--charlie-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--charlie-size", v, 1, 4096, &charlie_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--lambert-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--lambert-size", v, 1, 4096, &lambert_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--lut-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--lut-size", v, 1, 4096, &lut_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--threads", &v)) != 0) {
+            if (r < 0 || !cli_int("--threads", v, 0, 1024, &threads))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
+            if (r < 0 || !cli_float("--rotate", v, -36000.0, 36000.0, &rotate))
+                return CLI_USAGE;
+        } else if (cli_flag(argv, i, "--quiet")) {
+            quiet = 1;
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            cli_error("bake: unknown option '%s'", argv[i]);
+            bake_usage(stderr);
+            return CLI_USAGE;
+        } else if (!in) {
+            in = argv[i];
+        } else {
+            cli_error("bake: more than one input ('%s')", argv[i]);
+            return CLI_USAGE;
+        }
+    }
+    if (!dir) {
+        cli_error("bake: -o DIR is required");
+        bake_usage(stderr);
+        return CLI_USAGE;
+    }
+    if (make_dirs(dir) != 0) {
+        cli_error("%s: cannot create the output folder: %s", dir, strerror(errno));
+        return CLI_FAIL;
+    }
+    progress pg = {.quiet = quiet, .tty = isatty(2)};
+    clock_gettime(CLOCK_MONOTONIC, &pg.t0);
+    ss_error err;
+    ss_error_clear(&err);
+    ss_status st = SS_OK;
+    char path[4096];
+    ss_cubemap src = {0}, ggx = {0}, small = {0};
+    cube_entry cubes[3] = {{.file = "ggx.ktx2"}, {.file = "charlie.ktx2"}, {.file = "lambert.ktx2"}};
+    ss_image lut = {0};
+    ss_lut_options lo;
+    ss_sh sh;
+    ss_sh_meta shm = {.irradiance = 1, .window = SS_SH_WINDOW_AUTO};
+
+    /* 1. source */
+    progress_phase(&pg, 0, in ? "load" : "built-in sky");
+    if (in) {
+        ss_load_options lopt;
+        ss_load_options_default(&lopt);
+        lopt.rotate_deg = rotate;
+        st = ss_load_environment(in, &lopt, &src, NULL, &err);
+        if (st == SS_OK && size <= 0)
+            size = src.size < 256 ? src.size : 256;
+    } else {
+        if (size <= 0)
+            size = 256;
+        st = ss_builtin_sky(size, &src, &err);
+    }
+    if (st == SS_OK && size > src.size) {
+        cli_error("bake: --size %d is larger than the source face size %d", size, src.size);
+        ss_cubemap_free(&src);
+        return CLI_USAGE;
+    }
+    if (charlie_size <= 0)
+        charlie_size = size < 32 ? size : 32;
+    if (lambert_size <= 0)
+        lambert_size = size < 32 ? size : 32;
+    if (st == SS_OK && (charlie_size > size || lambert_size > size)) {
+        cli_error("bake: --charlie-size and --lambert-size must not exceed --size %d", size);
+        ss_cubemap_free(&src);
+        return CLI_USAGE;
+    }
+
+    /* 2. GGX: the source at the output size (a pyramid level when the source is larger) */
+    ss_prefilter_options po;
+    ss_prefilter_options_default(&po);
+    po.threads = threads;
+    po.progress = progress_cb;
+    po.progress_user = &pg;
+    if (st == SS_OK) {
+        progress_phase(&pg, 1, "ggx");
+        po.size = size;
+        st = bake_cube(&src, &po, dir, &cubes[0], &ggx, &err);
+    }
+    /* 3. Charlie: from the pyramid level at its own output size */
+    if (st == SS_OK) {
+        progress_phase(&pg, 2, "charlie");
+        st = level_copy(&src, charlie_size, &small, &err);
+        if (st == SS_OK) {
+            po.lobe = SS_LOBE_CHARLIE;
+            po.size = charlie_size < small.size ? charlie_size : small.size;
+            st = bake_cube(&small, &po, dir, &cubes[1], NULL, &err);
+            ss_cubemap_free(&small);
+        }
+    }
+    /* 4. Lambert: one irradiance level from the pyramid level at twice its size */
+    if (st == SS_OK) {
+        progress_phase(&pg, 3, "lambert");
+        st = level_copy(&src, 2 * lambert_size, &small, &err);
+        if (st == SS_OK) {
+            po.lobe = SS_LOBE_LAMBERT;
+            po.size = lambert_size < small.size ? lambert_size : small.size;
+            po.levels = 1;
+            st = bake_cube(&small, &po, dir, &cubes[2], NULL, &err);
+            ss_cubemap_free(&small);
+        }
+    }
+    /* 5. SH irradiance (L2, auto window) from the full source */
+    if (st == SS_OK) {
+        progress_phase(&pg, 4, "sh");
+        st = ss_sh_project(&src, 0, 3, threads, NULL, &sh, &err);
+        if (st == SS_OK) {
+            ss_sh_to_irradiance(&sh);
+            shm.cutoff = ss_sh_auto_window(&sh);
+            shm.source = in ? in : "built-in sky";
+            if (!join(path, sizeof path, dir, "sh.json"))
+                st = ss_error_set(&err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+            else
+                st = ss_sh_save(path, &sh, &shm, SS_SH_JSON, &err);
+        }
+    }
+    /* 6. DFG: multiscatter (B, A + B) + Charlie, RGBA16F, as KTX2 and EXR */
+    ss_lut_options_default(&lo);
+    lo.size = lut_size;
+    lo.layout = SS_LUT_MULTISCATTER;
+    lo.channels = SS_LUT_GGX | SS_LUT_CHARLIE;
+    lo.threads = threads;
+    if (st == SS_OK) {
+        progress_phase(&pg, 5, "dfg");
+        st = ss_lut_compute(&lo, &lut, &err);
+        char json[1024];
+        if (st == SS_OK && ss_lut_json(&lo, json, sizeof json) < 0)
+            st = ss_error_set(&err, SS_ERR_LIMIT, "bake: table metadata does not fit");
+        ss_save_options so;
+        ss_save_options_default(&so);
+        ss_kv kv = {"splitsum.lut", json};
+        so.pixel = SS_PIXEL_RGBA16F;
+        so.kv = &kv;
+        so.kv_count = 1;
+        so.format = SS_FILE_KTX2;
+        if (st == SS_OK && join(path, sizeof path, dir, "dfg.ktx2"))
+            st = ss_save_image(path, &lut, &so, &err);
+        so.format = SS_FILE_EXR;
+        if (st == SS_OK && join(path, sizeof path, dir, "dfg.exr"))
+            st = ss_save_image(path, &lut, &so, &err);
+        ss_image_free(&lut);
+    }
+    /* 7. previews */
+    if (st == SS_OK) {
+        progress_phase(&pg, 6, "previews");
+        ss_preview_options pv;
+        ss_preview_options_default(&pv);
+        pv.level = -1;
+        if (join(path, sizeof path, dir, "preview_ggx.png"))
+            st = ss_save_preview(path, &ggx, &pv, &err);
+        pv.level = 0;
+        if (st == SS_OK && join(path, sizeof path, dir, "preview_source.png"))
+            st = ss_save_preview(path, &src, &pv, &err);
+    }
+    /* 8. manifest */
+    if (st == SS_OK) {
+        progress_phase(&pg, 7, "manifest");
+        st = write_manifest(dir, in ? in : "built-in sky", src.size, cubes, 3, &lo, &shm, 3, &err);
+    }
+    ss_cubemap_free(&ggx);
+    ss_cubemap_free(&src);
+    if (st != SS_OK) {
+        if (!quiet && pg.tty)
+            fputc('\n', stderr);
+        return cli_fail(&err);
+    }
+    progress_end(&pg);
+    return CLI_OK;
 }

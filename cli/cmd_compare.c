@@ -166,7 +166,7 @@ static void print_table(const char *a, const char *b, const ss_cubemap *cm, cons
     printf("level width rough    rel_l1      rmse   max_abs  energy energy_ref");
     if (channels)
         printf("  rel_l1_R  rel_l1_G  rel_l1_B");
-    printf("  seam(face)     +X     -X   edge(faces)\n");
+    printf(" %12s %6s %6s %s\n", "seam(face)", "+X", "-X", "edge(faces)");
     for (int k = 0; k < cm->levels; k++) {
         const ss_level_metrics *l = &m[k];
         printf("%5d %5d ", l->level, l->width);

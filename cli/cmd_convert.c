@@ -13,7 +13,9 @@ static void convert_usage(FILE *out)
             "  -o, --output OUT    output file (.ktx2 .dds: one file; .exr .hdr: one file per level and\n"
             "                      face, OUT_L<k>_<px|nx|py|ny|pz|nz>.<ext>; .png: a tonemapped preview)\n"
             "  --size N            output face size (default: a cube keeps its size, an equirect of\n"
-            "                      width W becomes the power of two nearest W/4)\n"
+            "                      width W becomes the power of two nearest W/4). Without it a KTX2 /\n"
+            "                      DDS input keeps its stored levels and splitsum.levels; with it,\n"
+            "                      or from one stored level, the full mip chain is rebuilt\n"
             "  --format F          ktx2 | dds | exr | hdr | png (default: from OUT's extension)\n"
             "  --pixel P           rgba16f (default) | rgba32f | b10g11r11 | e5b9g9r9 (KTX2; DDS and\n"
             "                      EXR take rgba16f / rgba32f)\n"
@@ -121,6 +123,9 @@ int cmd_convert(int argc, char **argv)
     }
     so.format = fmt;
 
+    /* A stored KTX2 / DDS chain (e.g. prefiltered levels) is carried over as it is, with its
+     * splitsum.levels; only a single stored level, or a resize, rebuilds the mip chain. */
+    lo.all_levels = lo.face_size == 0;
     ss_error err;
     ss_error_clear(&err);
     ss_cubemap cm;
@@ -132,6 +137,23 @@ int cmd_convert(int argc, char **argv)
     if (bad > 0)
         cli_error("warning: %s: %lld negative / NaN / Inf channels set to 0 (%lld negative, %lld NaN, %lld Inf)", in,
                   bad, rep.negative, rep.nan, rep.inf);
+    if (cm.levels == 1 && ss_full_chain_levels(cm.size) > 1) {
+        ss_cubemap full;
+        if (ss_cubemap_alloc(&full, cm.size, 0, &err) != SS_OK) {
+            ss_cubemap_free(&cm);
+            return cli_fail(&err);
+        }
+        memcpy(full.level[0], cm.level[0], (size_t)cm.size * (size_t)cm.size * 6 * 4 * sizeof(float));
+        ss_cubemap_free(&cm);
+        cm = full;
+        ss_cubemap_build_mips(&cm, 0);
+        rep.levels_json[0] = '\0'; /* a one-level description no longer fits the chain */
+    }
+    ss_kv kv = {"splitsum.levels", rep.levels_json};
+    if (rep.levels_json[0] && lo.face_size == 0) {
+        so.kv = &kv;
+        so.kv_count = 1;
+    }
     ss_status st = ss_save_cubemap(out, &cm, &so, &err);
     int size = cm.size, levels = cm.levels;
     ss_cubemap_free(&cm);

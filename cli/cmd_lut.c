@@ -20,11 +20,14 @@ static void lut_usage(FILE *out)
             "  --channels LIST          comma list of ggx, disney, charlie (default ggx); disney and\n"
             "                           charlie are appended after the layout's GGX channels\n"
             "  --charlie-visibility V   ashikhmin (default) | charlie (Estevez & Kulla 2017 fit)\n"
+            "  --texel T                centres ((i + 0.5)/N; default) | endpoints (i/(N - 1), HDRP's\n"
+            "                           Remap01ToHalfTexelCoord; default for --layout hdrp)\n"
             "  --format F               ktx2 | exr | png | h (default: from the extension)\n"
             "  --pixel P                rg16f | rgba16f | rgba32f (KTX2 / EXR; .h: rgba32f = float array)\n"
             "  --name NAME              array name in a .h (default splitsum_dfg)\n"
             "  --threads T              worker threads (default: all CPUs)\n"
-            "Axes: column i has x = (i + 0.5)/N, row j (first row = texture v 0) roughness (j + 0.5)/N;\n"
+            "Axes: column i has x = (i + 0.5)/N, row j (first row = texture v 0) roughness (j + 0.5)/N\n"
+            "(or i/(N - 1), j/(N - 1) with --texel endpoints);\n"
             "written into the KTX2 key 'splitsum.lut' and the .h comment. See docs/lut.md.\n");
 }
 
@@ -39,7 +42,7 @@ int cmd_lut(int argc, char **argv)
     ss_lut_options o;
     ss_lut_options_default(&o);
     const char *out = NULL, *format = NULL, *pixel = NULL, *name = "splitsum_dfg", *v;
-    int x_given = 0;
+    int x_given = 0, texel_given = 0;
     for (int i = 1; i < argc; i++) {
         int r;
         if (cli_is_help(argv[i])) {
@@ -82,6 +85,13 @@ int cmd_lut(int argc, char **argv)
                 return CLI_USAGE;
             }
             o.charlie_visibility = (ss_charlie_visibility)k;
+        } else if ((r = cli_opt(argc, argv, &i, "--texel", &v)) != 0) {
+            if (r < 0 || (strcmp(v, "centres") != 0 && strcmp(v, "endpoints") != 0)) {
+                cli_error("--texel: expected centres or endpoints");
+                return CLI_USAGE;
+            }
+            o.endpoints = strcmp(v, "endpoints") == 0;
+            texel_given = 1;
         } else if ((r = cli_opt(argc, argv, &i, "--format", &v)) != 0) {
             if (r < 0)
                 return CLI_USAGE;
@@ -108,8 +118,11 @@ int cmd_lut(int argc, char **argv)
         lut_usage(stderr);
         return CLI_USAGE;
     }
+    /* HDRP samples its FGD at Remap01ToHalfTexelCoord(float2(sqrt(NdotV), perceptualRoughness)) */
     if (o.layout == SS_LUT_HDRP && !x_given)
-        o.x_axis = SS_LUT_X_SQRT_NOV; /* HDRP samples its FGD at sqrt(n.v) */
+        o.x_axis = SS_LUT_X_SQRT_NOV;
+    if (o.layout == SS_LUT_HDRP && !texel_given)
+        o.endpoints = 1;
     if (!format)
         format = ends_with(out, ".h") || ends_with(out, ".inc") ? "h"
                  : ends_with(out, ".exr")                       ? "exr"

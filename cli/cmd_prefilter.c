@@ -1,11 +1,238 @@
-/* PLACEHOLDER: replaced by the real command. */
+/* splitsum prefilter: load an environment, prefilter it for a lobe, write the mip chain. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
 #include "args.h"
 #include "commands.h"
+#include "splitsum/io.h"
+#include "splitsum/prefilter.h"
+
+static void usage(FILE *out)
+{
+    fputs("usage: splitsum prefilter IN -o OUT [options]\n"
+          "  IN                  .hdr/.exr equirect or cross, a {face} pattern, a KTX2/DDS cube\n"
+          "  -o, --output OUT    .ktx2 (default), .dds, .exr or .hdr (one file per level and face)\n"
+          "  --preset NAME       default | hdrp (applied first, whatever its position)\n"
+          "  --size N            output face size (default: the source's; the source is always\n"
+          "                      integrated at its own detail)\n"
+          "  --lobe L            ggx | charlie | lambert\n"
+          "  --mapping M         linear | hdrp | filament | ue4 (roughness per level)\n"
+          "  --levels K          number of levels (default: down to 1x1; hdrp: 7)\n"
+          "  --weight W          karis (D n.l) | hdrp (D V n.l)\n"
+          "  --method M          default | convolve | brdf | env | mis | reference\n"
+          "  --samples N|auto    samples per texel for brdf/env/mis (auto: per level)\n"
+          "  --sequence S        sobol | hammersley | fibonacci\n"
+          "  --decorrelation D   owen | none | cranley-patterson | xor | rotation | blue-noise |\n"
+          "                      frame-free\n"
+          "  --frame F           duff | pixar-signed | none (frame-free)\n"
+          "  --lod-bias B        filtered importance sampling lod bias\n"
+          "  --threads T         worker threads (default: all CPUs)\n"
+          "  --format F          ktx2 | dds | exr | hdr (default: from OUT's extension)\n"
+          "  --pixel P           rgba16f | rgba32f | b10g11r11 | e5b9g9r9\n"
+          "  --layout L          auto | equirect | faces | hcross | vcross | cube\n"
+          "  --rotate DEG        rotate an equirect input about +Y\n"
+          "  --quiet             print nothing on success\n"
+          "Options apply in order, after the preset.\n",
+          out);
+}
+
+static int parse_choice(const char *opt, const char *value, const char *const *names, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (strcmp(value, names[i]) == 0)
+            return i;
+    cli_error("%s: unknown value '%s'", opt, value);
+    return -1;
+}
+
+#define CHOICE(opt, value, names) parse_choice(opt, value, names, (int)(sizeof names / sizeof names[0]))
+
+static int parse_named(const char *opt, const char *value, int (*parse)(const char *))
+{
+    int v = parse(value);
+    if (v < 0)
+        cli_error("%s: unknown value '%s'", opt, value);
+    return v;
+}
+
+static double seconds_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
 
 int cmd_prefilter(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    cli_error("prefilter: not available in this build yet");
-    return CLI_FAIL;
+    static const char *const frames[] = {"duff", "pixar-signed", "none"};
+    static const char *const formats[] = {"auto", "ktx2", "dds", "exr", "hdr"};
+    static const ss_file_format format_values[] = {SS_FILE_AUTO, SS_FILE_KTX2, SS_FILE_DDS, SS_FILE_EXR, SS_FILE_HDR};
+    static const char *const pixels[] = {"rgba16f", "rgba32f", "b10g11r11", "e5b9g9r9"};
+    static const ss_pixel_format pixel_values[] = {SS_PIXEL_RGBA16F, SS_PIXEL_RGBA32F, SS_PIXEL_B10G11R11,
+                                                   SS_PIXEL_E5B9G9R9};
+    static const char *const layouts[] = {"auto", "equirect", "faces", "hcross", "vcross", "cube"};
+    static const ss_layout layout_values[] = {SS_LAYOUT_AUTO, SS_LAYOUT_EQUIRECT, SS_LAYOUT_FACES,
+                                              SS_LAYOUT_HCROSS, SS_LAYOUT_VCROSS, SS_LAYOUT_CUBE};
+
+    ss_prefilter_options po;
+    ss_prefilter_options_default(&po);
+    ss_load_options lo;
+    ss_load_options_default(&lo);
+    ss_save_options so;
+    ss_save_options_default(&so);
+    const char *in = NULL, *out = NULL, *value = NULL;
+    int quiet = 0, r;
+    ss_error err;
+    ss_error_clear(&err);
+
+    /* The preset first, wherever it appears, so that later options refine it. */
+    for (int i = 1; i < argc; i++) {
+        if (cli_is_help(argv[i])) {
+            usage(stdout);
+            return CLI_OK;
+        }
+        if ((r = cli_opt(argc, argv, &i, "--preset", &value)) < 0)
+            return CLI_USAGE;
+        if (r > 0 && ss_prefilter_preset(&po, value, &err) != SS_OK)
+            return cli_fail(&err);
+    }
+
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if ((r = cli_opt(argc, argv, &i, "--preset", &value)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "-o", &value)) != 0 ||
+                   (r = cli_opt(argc, argv, &i, "--output", &value)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            out = value;
+        } else if ((r = cli_opt(argc, argv, &i, "--size", &value)) != 0) {
+            if (r < 0 || !cli_int("--size", value, 1, 32768, &po.size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--lobe", &value)) != 0) {
+            int v = r < 0 ? -1 : parse_named("--lobe", value, ss_parse_lobe);
+            if (v < 0)
+                return CLI_USAGE;
+            po.lobe = (ss_lobe)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--mapping", &value)) != 0) {
+            int v = r < 0 ? -1 : parse_named("--mapping", value, ss_parse_mapping);
+            if (v < 0)
+                return CLI_USAGE;
+            po.mapping = (ss_mapping)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--levels", &value)) != 0) {
+            if (r < 0 || !cli_int("--levels", value, 1, SS_MAX_LEVELS, &po.levels))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--weight", &value)) != 0) {
+            int v = r < 0 ? -1 : parse_named("--weight", value, ss_parse_weight);
+            if (v < 0)
+                return CLI_USAGE;
+            po.weight = (ss_weight)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--method", &value)) != 0) {
+            int v = r < 0 ? -1 : parse_named("--method", value, ss_parse_method);
+            if (v < 0)
+                return CLI_USAGE;
+            po.method = (ss_method)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--samples", &value)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            /* an explicit count replaces any per-level counts (e.g. the hdrp preset's) */
+            memset(po.level_samples, 0, sizeof po.level_samples);
+            if (strcmp(value, "auto") == 0)
+                po.samples = 0;
+            else if (!cli_int("--samples", value, 1, 1 << 20, &po.samples))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--sequence", &value)) != 0) {
+            int v = r < 0 ? -1 : parse_named("--sequence", value, ss_parse_sequence);
+            if (v < 0)
+                return CLI_USAGE;
+            po.sequence = (ss_sequence)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--decorrelation", &value)) != 0) {
+            int v = r < 0 ? -1 : parse_named("--decorrelation", value, ss_parse_decorrelation);
+            if (v < 0)
+                return CLI_USAGE;
+            po.decorrelation = (ss_decorrelation)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--frame", &value)) != 0) {
+            int v = r < 0 ? -1 : CHOICE("--frame", value, frames);
+            if (v < 0)
+                return CLI_USAGE;
+            po.frame = (ss_frame)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--lod-bias", &value)) != 0) {
+            if (r < 0 || !cli_float("--lod-bias", value, -16.0, 16.0, &po.lod_bias))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--threads", &value)) != 0) {
+            if (r < 0 || !cli_int("--threads", value, 0, 1024, &po.threads))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--format", &value)) != 0) {
+            int v = r < 0 ? -1 : CHOICE("--format", value, formats);
+            if (v < 0)
+                return CLI_USAGE;
+            so.format = format_values[v];
+        } else if ((r = cli_opt(argc, argv, &i, "--pixel", &value)) != 0) {
+            int v = r < 0 ? -1 : CHOICE("--pixel", value, pixels);
+            if (v < 0)
+                return CLI_USAGE;
+            so.pixel = pixel_values[v];
+        } else if ((r = cli_opt(argc, argv, &i, "--layout", &value)) != 0) {
+            int v = r < 0 ? -1 : CHOICE("--layout", value, layouts);
+            if (v < 0)
+                return CLI_USAGE;
+            lo.layout = layout_values[v];
+        } else if ((r = cli_opt(argc, argv, &i, "--rotate", &value)) != 0) {
+            if (r < 0 || !cli_float("--rotate", value, -3600.0, 3600.0, &lo.rotate_deg))
+                return CLI_USAGE;
+        } else if (cli_flag(argv, i, "--quiet")) {
+            quiet = 1;
+        } else if (a[0] == '-' && a[1] != '\0') {
+            cli_error("prefilter: unknown option '%s' (see 'splitsum prefilter --help')", a);
+            return CLI_USAGE;
+        } else if (!in) {
+            in = a;
+        } else {
+            cli_error("prefilter: more than one input ('%s' and '%s')", in, a);
+            return CLI_USAGE;
+        }
+    }
+    if (!in || !out) {
+        cli_error("prefilter: %s", !in ? "no input given" : "no output given (-o OUT)");
+        usage(stderr);
+        return CLI_USAGE;
+    }
+
+    double t0 = seconds_now();
+    ss_cubemap src, res;
+    ss_load_report rep;
+    if (ss_load_environment(in, &lo, &src, &rep, &err) != SS_OK)
+        return cli_fail(&err);
+    double t1 = seconds_now();
+    int src_size = src.size;
+    ss_status st = ss_prefilter(&src, &po, &res, &err);
+    ss_cubemap_free(&src);
+    if (st != SS_OK)
+        return cli_fail(&err);
+    double t2 = seconds_now();
+
+    char json[4096];
+    if (ss_levels_json(&po, res.levels, json, sizeof json) < 0) {
+        ss_cubemap_free(&res);
+        cli_error("prefilter: level metadata does not fit");
+        return CLI_FAIL;
+    }
+    ss_kv kv = {"splitsum.levels", json};
+    so.kv = &kv;
+    so.kv_count = 1;
+    st = ss_save_cubemap(out, &res, &so, &err);
+    if (st != SS_OK) {
+        ss_cubemap_free(&res);
+        return cli_fail(&err);
+    }
+    if (!quiet)
+        printf("prefilter: %s -> %s: %d levels of %d (source face %d, %s), %s lobe, %s method; "
+               "load %.2f s, filter %.2f s\n",
+               in, out, res.levels, res.size, src_size, rep.format,
+               ss_lobe_name(po.lobe), ss_method_name(po.method), t1 - t0, t2 - t1);
+    ss_cubemap_free(&res);
+    return CLI_OK;
 }

@@ -134,11 +134,12 @@ static void test_real_files(void)
         /* SOURCES.md lists 2028 negative samples in this map. */
         CHECK_MSG(rep.negative == 2028, "negative %lld", rep.negative);
         CHECK(rep.nan == 0 && rep.inf == 0);
-        double mx = 0;
+        double mx = 0, mn = 0;
         for (size_t i = 0; i < (size_t)img.width * img.height * 4; i++) {
-            CHECK(img.data[i] >= 0.0f);
+            mn = img.data[i] < mn ? img.data[i] : mn;
             mx = img.data[i] > mx ? img.data[i] : mx;
         }
+        CHECK(mn == 0.0);
         CHECK(mx > 1000.0); /* a real HDR map: max lum about 3.5e3 */
         ss_image_free(&img);
     }
@@ -255,8 +256,8 @@ static void test_limits(void)
     opt.face_size = 65;
     CHECK(ss_load_environment(p, &opt, &cm, NULL, &err) == SS_ERR_LIMIT);
     ss_load_options_default(&opt);
-    opt.limits.max_bytes = ss_cubemap_bytes(128, 8) - 1; /* enough for the image, not the cube */
-    opt.limits.max_bytes = opt.limits.max_bytes > 512 * 256 * 16 ? opt.limits.max_bytes : 512 * 256 * 16;
+    opt.limits.max_bytes = 512 * 256 * 16; /* enough for the image, not for a 256 cube */
+    opt.face_size = 256;
     CHECK(ss_load_environment(p, &opt, &cm, NULL, &err) == SS_ERR_LIMIT);
     ss_load_options_default(&opt);
     CHECK(ss_load_environment(p, &opt, &cm, NULL, &err) == SS_OK);
@@ -375,8 +376,10 @@ static int brightest_face(double u, double v, double rot, float dir[3])
     ss_error err;
     ss_image_alloc(&eq, 128, 64, 4, &err);
     int cx = (int)(u * 128), cy = (int)(v * 64);
+    /* Near a pole a spot is a cap: whole rows. */
+    int cap = cy < 2 || cy > 61;
     for (int y = cy - 1; y <= cy + 1; y++)
-        for (int x = cx - 1; x <= cx + 1; x++)
+        for (int x = cap ? 0 : cx - 1; x <= (cap ? 127 : cx + 1); x++)
             if (y >= 0 && y < 64)
                 eq.data[((size_t)y * 128 + (size_t)((x + 128) % 128)) * 4] = 100.0f;
     ss_cubemap cm;
@@ -406,8 +409,8 @@ static void test_equirect_orientation(void)
     CHECK(brightest_face(0.75, 0.5, 0, d) == SS_FACE_NX && d[0] < -0.98f);
     CHECK(brightest_face(0.5, 0.5, 0, d) == SS_FACE_PZ && d[2] > 0.98f);
     CHECK(brightest_face(0.0, 0.5, 0, d) == SS_FACE_NZ && d[2] < -0.98f);
-    CHECK(brightest_face(0.5, 0.02, 0, d) == SS_FACE_PY);
-    CHECK(brightest_face(0.5, 0.98, 0, d) == SS_FACE_NY);
+    CHECK(brightest_face(0.5, 0.01, 0, d) == SS_FACE_PY && d[1] > 0.98f);
+    CHECK(brightest_face(0.5, 0.99, 0, d) == SS_FACE_NY && d[1] < -0.98f);
     /* 45 degrees above the horizon towards +Z. */
     CHECK(brightest_face(0.5, 0.25, 0, d) >= 0 && fabs(d[1] - d[2]) < 0.15 && fabs(d[0]) < 0.1);
     /* rotate_deg = 90 turns +Z towards +X. */

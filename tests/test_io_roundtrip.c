@@ -547,6 +547,72 @@ static void test_packed_extremes(void)
     ss_cubemap_free(&cm);
 }
 
+/* Previews: the cross puts each face in its documented cell; all-levels and face layouts have
+ * the documented sizes; the clamp operator is the identity below 1 up to 8-bit sRGB steps. */
+static void test_preview(void)
+{
+    ss_cubemap cm;
+    ss_error err;
+    CHECK(ss_cubemap_alloc(&cm, 8, 0, &err) == SS_OK);
+    for (int k = 0; k < cm.levels; k++)
+        for (int f = 0; f < 6; f++) {
+            int w = ss_level_size(8, k);
+            float *p = ss_cubemap_face(&cm, k, f);
+            for (int i = 0; i < w * w; i++) {
+                p[4 * i] = 0.1f * (float)(f + 1);
+                p[4 * i + 1] = 1.0f - 0.1f * (float)(f + 1);
+                p[4 * i + 2] = 0.05f * (float)(k + 1);
+            }
+        }
+    ss_preview_options po;
+    ss_preview_options_default(&po);
+    po.tonemap = SS_TONEMAP_CLAMP;
+    char path[1024];
+    test_tmp_path("rt_cross.png", path, sizeof path);
+    CHECK_MSG(ss_save_preview(path, &cm, &po, &err) == SS_OK, "%s", err.message);
+    ss_image png;
+    if (ss_read_png(path, NULL, &png, &err) == SS_OK) {
+        CHECK(png.width == 32 && png.height == 24);
+        /* face -> (column, row): row 1 = -X +Z +X -Z, +Y above +Z, -Y below +Z */
+        const int col[6] = {2, 0, 1, 1, 1, 3}, row[6] = {1, 1, 0, 2, 1, 1};
+        for (int f = 0; f < 6; f++) {
+            const float *c = png.data + ((size_t)(row[f] * 8 + 4) * 32 + (size_t)(col[f] * 8 + 4)) * 4;
+            CHECK_MSG(fabsf(c[0] - 0.1f * (float)(f + 1)) < 0.01f && fabsf(c[1] - (1.0f - 0.1f * (float)(f + 1))) < 0.01f,
+                      "face %d cell holds %g %g", f, c[0], c[1]);
+        }
+        const int empty[6][2] = {{0, 0}, {2, 0}, {3, 0}, {0, 2}, {2, 2}, {3, 2}};
+        for (int e = 0; e < 6; e++) {
+            const float *c = png.data + ((size_t)(empty[e][1] * 8 + 4) * 32 + (size_t)(empty[e][0] * 8 + 4)) * 4;
+            CHECK(c[0] == 0.0f && c[1] == 0.0f && c[2] == 0.0f && c[3] == 1.0f);
+        }
+        ss_image_free(&png);
+    }
+    po.level = -1;
+    CHECK(ss_save_preview(path, &cm, &po, &err) == SS_OK);
+    if (ss_read_png(path, NULL, &png, &err) == SS_OK) {
+        CHECK(png.width == 32 * 4 && png.height == 24);
+        /* Level 3 (1x1 faces) fills its whole +Z cell, scaled to the level-0 cell size. */
+        const float *c = png.data + ((size_t)(8 + 1) * 128 + (size_t)(3 * 32 + 8 + 6)) * 4;
+        CHECK_MSG(fabsf(c[2] - 0.2f) < 0.01f && fabsf(c[0] - 0.5f) < 0.01f, "level 3 +Z: %g %g", c[0], c[2]);
+        ss_image_free(&png);
+    }
+    po.level = 1;
+    po.face = SS_FACE_NY;
+    po.zoom = 3;
+    CHECK(ss_save_preview(path, &cm, &po, &err) == SS_OK);
+    if (ss_read_png(path, NULL, &png, &err) == SS_OK) {
+        CHECK(png.width == 12 && png.height == 12);
+        CHECK(fabsf(png.data[0] - 0.4f) < 0.01f && fabsf(png.data[2] - 0.1f) < 0.01f);
+        ss_image_free(&png);
+    }
+    /* Bad options are refused before anything is written. */
+    test_tmp_path("rt_never.png", path, sizeof path);
+    po.level = 9;
+    CHECK(ss_save_preview(path, &cm, &po, &err) == SS_ERR_INVALID_ARG);
+    CHECK(!file_exists(path));
+    ss_cubemap_free(&cm);
+}
+
 /* --emit DIR: writes the KTX2 files tests/test_ktx2_parse.sh validates with ktx-parse (a
  * cube per pixel format, with splitsum.levels as the prefilter writes it, and a 2D RG16F
  * table), then exits. */
@@ -610,5 +676,6 @@ int main(int argc, char **argv)
     test_2d();
     test_atomic();
     test_packed_extremes();
+    test_preview();
     return test_finish("test_io_roundtrip");
 }

@@ -35,6 +35,14 @@ for p in rgba16f:97 rgba32f:109 b10g11r11:122 e5b9g9r9:123; do
   fi
 done
 
+# A stored chain (random levels, not a box pyramid) and its splitsum.levels survive a container
+# round trip KTX2 -> DDS -> KTX2 unchanged; a resize rebuilds the chain and drops the metadata.
+"$cli" convert "$tmp/cube_rgba16f.ktx2" -o "$tmp/keep.dds" >/dev/null &&
+  "$cli" convert "$tmp/keep.dds" -o "$tmp/keep.ktx2" >/dev/null || { echo "container round trip failed"; fail=1; }
+check "$tmp/keep.ktx2" 97 32 32 6 6 0 "$tmp/cube_rgba16f.ktx2"
+"$cli" convert "$tmp/cube_rgba16f.ktx2" -o "$tmp/keep2.ktx2" >/dev/null || { echo "ktx2 -> ktx2 failed"; fail=1; }
+check "$tmp/keep2.ktx2" 97 32 32 6 6 1 "$tmp/cube_rgba16f.ktx2"
+
 # 3. A real map through the CLI, when the shared data is there.
 map=${SS_SHARED_DATA:-}/env/rgbe/pmndrs_studio_512.hdr
 if [ -f "$map" ]; then

@@ -234,6 +234,13 @@ int main(void)
         CHECK(ss_lut_json(&o, json, sizeof json) > 0);
         CHECK(strstr(json, "\"hdrp\"") && strstr(json, "sqrt(n.v)") && strstr(json, "disney-0.5"));
         CHECK(ss_lut_json(&o, json, 20) == -1);
+        /* HDRP's endpoint convention: texel 0 at x = 0, texel N-1 at x = 1 */
+        o.endpoints = 1;
+        CHECK_NEAR(ss_lut_texel_nov(&o, 0), 0.0, 0.0);
+        CHECK_NEAR(ss_lut_texel_nov(&o, 15), 1.0, 1e-15);
+        CHECK_NEAR(ss_lut_texel_roughness(&o, 5), 5.0 / 15.0, 1e-15);
+        CHECK(ss_lut_json(&o, json, sizeof json) > 0 && strstr(json, "i / (N - 1)"));
+        o.endpoints = 0;
         /* the .h writer: the halves read back */
         char hp[512];
         test_tmp_path("test_lut_table.h", hp, sizeof hp);

@@ -26,6 +26,9 @@
  * (HDRP's parametrisation); row j (rows top to bottom in memory, so row 0 is the first row
  * uploaded, texture coordinate v = 0 in Vulkan and GL) has perceptual roughness
  * r = (j + 0.5) / N. Sample as texture(lut, vec2(x(n.v), r)) with no flip; clamp-to-edge.
+ * With `endpoints` set, texel i holds i / (N - 1) on both axes instead: HDRP samples its FGD at
+ * Remap01ToHalfTexelCoord(float2(sqrt(NdotV), perceptualRoughness), N) = (0.5 + x (N - 1)) / N,
+ * which puts x = 0 and x = 1 on the first and last texel centres.
  *
  * Integration is deterministic (fixed quadrature rules; no random numbers): GGX by the visible
  * normal distribution (spherical caps, Dupuy & Benyoub 2023), whose estimator G2 / G1 is bounded
@@ -59,6 +62,8 @@ typedef struct ss_lut_options {
     ss_lut_x x_axis;           /* default n.v (hdrp layout: set sqrt-nov yourself if wanted) */
     unsigned channels;         /* SS_LUT_* bits, default SS_LUT_GGX; hdrp implies DISNEY */
     ss_charlie_visibility charlie_visibility;
+    int endpoints;             /* 0: texel centres (i + 0.5) / N (default); 1: texel i holds
+                                  i / (N - 1), HDRP's Remap01ToHalfTexelCoord convention */
     int threads;               /* <= 0: all CPUs */
     const ss_executor *executor;
 } ss_lut_options;

@@ -24,7 +24,6 @@
  * and the report of issue 3. */
 #include <math.h>
 #include <stdatomic.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -35,7 +34,7 @@
 #define TILE 8
 #define GBINS 1024
 #define GLOG 11              /* levels of the sparse tables: 2^(GLOG-1) >= GBINS */
-#define SS_CONVOLVE_EPS 0.5  /* default of opt->tolerance, chosen by measurement */
+#define SS_CONVOLVE_EPS 2.0  /* default of opt->tolerance, chosen by measurement */
 #define SS_CONVOLVE_KAPPA 0.05
 #define BRIGHT 4.0
 
@@ -114,7 +113,7 @@ static double range_max(const float t[GLOG][GBINS], double lo, double hi)
 }
 
 typedef struct cut {
-    float *a[7]; /* x y z om lr lg lb */
+    float *a[12]; /* ox oy oz om mo cx cy cz mc lr lg lb */
     size_t n, cap;
     float *mem;
 } cut;
@@ -123,12 +122,12 @@ static int cut_push(cut *ct, const ss_tree_level *L, size_t i)
 {
     if (ct->n == ct->cap) {
         size_t cap = ct->cap ? 2 * ct->cap : 4096;
-        if (cap > SIZE_MAX / 7 / sizeof(float))
+        if (cap > SIZE_MAX / 12 / sizeof(float))
             return 0;
-        float *mem = malloc(cap * 7 * sizeof(float));
+        float *mem = malloc(cap * 12 * sizeof(float));
         if (!mem)
             return 0;
-        for (int a = 0; a < 7; a++) {
+        for (int a = 0; a < 12; a++) {
             if (ct->n)
                 memcpy(mem + a * cap, ct->a[a], ct->n * sizeof(float));
             ct->a[a] = mem + a * cap;
@@ -137,13 +136,9 @@ static int cut_push(cut *ct, const ss_tree_level *L, size_t i)
         ct->mem = mem;
         ct->cap = cap;
     }
-    ct->a[0][ct->n] = L->x[i];
-    ct->a[1][ct->n] = L->y[i];
-    ct->a[2][ct->n] = L->z[i];
-    ct->a[3][ct->n] = L->om[i];
-    ct->a[4][ct->n] = L->lr[i];
-    ct->a[5][ct->n] = L->lg[i];
-    ct->a[6][ct->n] = L->lb[i];
+    const float *src[12] = {L->ox, L->oy, L->oz, L->om, L->mo, L->cx, L->cy, L->cz, L->mc, L->lr, L->lg, L->lb};
+    for (int a = 0; a < 12; a++)
+        ct->a[a][ct->n] = src[a][i];
     ct->n++;
     return 1;
 }
@@ -297,15 +292,8 @@ static void conv_job(void *vctx, int index)
             ss_texel_dir(face, x, y, w, fd);
             double *acc = c->slots + ((((size_t)face * w + y) * w + x) * 4 + (size_t)((ti & 1) + 2 * (tj & 1))) * 4;
             acc[0] = acc[1] = acc[2] = acc[3] = 0;
-            ss_kernel_accumulate(&c->k, ct.a[0], ct.a[1], ct.a[2], ct.a[3], ct.a[4], ct.a[5], ct.a[6], ct.n, fd, acc);
+            ss_kernel_accumulate_nodes(&c->k, (const float *const *)ct.a, ct.n, fd, acc);
         }
-    }
-    if (getenv("SS_H2C_DEBUG") && ti == 0 && tj == 0 && face == 4) {
-        size_t cnt[SS_MAX_LEVELS] = {0};
-        for (size_t q = 0; q < ct.n; q++)
-            for (int p = 0; p < c->tree->levels; p++)
-                if (ct.a[3][q] >= 0.5f * c->tree->lv[p].om[0] * 0 + 0 && p == 0) cnt[0]++;
-        fprintf(stderr, "level %d T %d tau %.3f cut %zu\n", c->level, T, tau, ct.n);
     }
     free(ct.mem);
 }
@@ -370,10 +358,11 @@ ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err)
     c->run = run;
     c->level = level;
     c->w = ss_level_size(run->out->size, level);
-    c->T = c->w < TILE ? c->w : TILE;
-    if (getenv("SS_H2C_TILE")) { /* TUNING, removed later */
-        double K = atof(getenv("SS_H2C_TILE"));
-        int T = (int)floor(K * ss_lobe_alpha(run->roughness[level]) * c->w / 2);
+    {
+        /* A tile's footprint must stay small against the lobe (alpha), or its cut must be as
+         * fine as its nearest texel needs everywhere: measured, T = 1 (a cut per texel) is the
+         * fastest on the narrow levels, and alpha / texel angle gives that. */
+        int T = (int)floor(ss_lobe_alpha(run->roughness[level]) * c->w / 2);
         c->T = T < 1 ? 1 : T > TILE ? TILE : T > c->w ? c->w : T;
     }
     c->tiles = (c->w + c->T - 1) / c->T;
@@ -389,12 +378,6 @@ ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err)
     c->q = SS_SUBTEXEL_Q;
     c->radius = ss_subtexel_radius(&c->k, &tree, c->q);
     c->eps = run->opt->tolerance > 0 ? run->opt->tolerance : SS_CONVOLVE_EPS;
-    {
-        const char *e = getenv("SS_H2C_EPS"), *kp = getenv("SS_H2C_KAPPA"); /* TUNING, removed later */
-        if (e)
-            c->eps = atof(e);
-        (void)kp;
-    }
     const ss_tree_level *top = &tree.lv[tree.levels - 1];
     double ysum = 0, osum = 0;
     for (size_t i = 0; i < top->n; i++) {
@@ -405,11 +388,6 @@ ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err)
     atomic_init(&c->stop, 0);
     atomic_init(&c->nomem, 0);
     build_tables(c);
-    {
-        const char *kp = getenv("SS_H2C_KAPPA");
-        if (kp)
-            c->floor_w *= atof(kp) / SS_CONVOLVE_KAPPA;
-    }
     ss_parallel_for(run->opt->executor, run->opt->threads, 6 * c->tiles * c->tiles, conv_job, c);
     blend_ctx bc = {c};
     if (!atomic_load(&c->stop))

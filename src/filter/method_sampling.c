@@ -59,12 +59,14 @@
 #include "methods.h"
 #include "sequence.h"
 
-/* FIS lod bias when opt->lod_bias is NaN and the average-omega HDRP mode is off. Measured with
- * tools outside the tree against a brute-force exact LD (every source texel, exact solid
- * angles), GGX karis, linear mapping, 64 cube from the pmndrs_studio and blender_sunrise maps,
- * 64-256 Owen-scrambled Sobol samples: rel_l1 averaged over levels 1-6 was lowest at bias 0
- * (bias 0.5 and 1 blur the narrow lobes); numbers in the h2b report. */
-#define SS_DEFAULT_LOD_BIAS 0.0
+/* FIS lod bias when opt->lod_bias is NaN and the average-omega HDRP mode is off. Measured
+ * against ss_reference (GGX karis, linear mapping, 64 cube from the pmndrs_studio,
+ * blender_sunrise and blender_forest maps, Owen-scrambled Sobol, Duff frame), mean rel_l1 of
+ * levels 1-6 for bias 0 / 0.5 / 1:
+ *     64 spp:  0.191 0.172 0.229 | 0.206 0.156 0.182 | 0.044 0.054 0.083
+ *     256 spp: 0.116 0.094 0.096 | 0.142 0.086 0.083 | 0.026 0.022 0.029
+ * averaged 0.121 / 0.097 / 0.117: 0.5 is kept. */
+#define SS_DEFAULT_LOD_BIAS 0.5
 
 /* ---- environment distribution ---- */
 
@@ -205,28 +207,15 @@ typedef struct level_job {
     env_dist env;
 } level_job;
 
-static int auto_samples(const ss_lobe_sampler *ls, int w_out, int w_src)
+/* Automatic samples per texel. The error of these estimators is noise that falls as N^-1/2
+ * (measured: mean rel_l1 over levels 1-6, 64 cube, Owen Sobol, BRDF+FIS, pmndrs / sunrise /
+ * forest: 64 spp 0.172 0.156 0.054, 256 spp 0.094 0.086 0.022, 1024 spp 0.043 0.073 0.012;
+ * MIS 1024 spp 0.016 0.060 0.020), and a level costs 6 W^2 N samples, so the narrow-lobe large
+ * levels get 256 and the small levels, whose wide lobes see the most of the environment and
+ * cost nothing, get more: 256 for W >= 32, 512 for W >= 8, else 1024. */
+static int auto_samples(int w_out)
 {
-    /* Lobe "equivalent solid angle" 1 / pdf_max against the output and source texels: enough
-     * samples that the FIS footprint Os = 1 / (N p) is at most ~1/8 of the lobe, more when the
-     * lobe spans many output texels (their errors must not correlate into visible patterns),
-     * and never more than there are source texels under the lobe. Chosen by measurement (h2b
-     * report): beyond these counts rel_l1 against the exact LD stopped improving by > 10 %. */
-    double lobe_omega;
-    if (ls->lobe == SS_LOBE_GGX)
-        lobe_omega = 4.0 * M_PI * ls->a2 / (1.0 + ls->a2);
-    else
-        lobe_omega = M_PI; /* Charlie and Lambert are wide */
-    double texel_out = 4.0 * M_PI / (6.0 * w_out * w_out), texel_src = 4.0 * M_PI / (6.0 * w_src * w_src);
-    double n = 64.0 + 4.0 * sqrt(lobe_omega / texel_out);
-    double cap = 16.0 * lobe_omega / texel_src;
-    if (n > cap)
-        n = cap;
-    if (n < 16.0)
-        n = 16.0;
-    if (n > 1024.0)
-        n = 1024.0;
-    return (int)n;
+    return w_out >= 32 ? 256 : w_out >= 8 ? 512 : 1024;
 }
 
 static void seq_setup(const level_job *lj, int face, int x, int y, uint32_t salt, ss_seq_texel *tx, double *rot)
@@ -414,7 +403,7 @@ ss_status ss_method_sampling(const ss_run *run, int level, ss_error *err)
     else if (opt->samples > 0)
         n = opt->samples;
     else
-        n = auto_samples(&lj.ls, lj.w, run->src->size);
+        n = auto_samples(lj.w);
     if (n > (1 << 20))
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: %d samples per texel is too many (at most %d)", n,
                             1 << 20);

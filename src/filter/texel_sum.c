@@ -14,7 +14,52 @@
  * normalisable. */
 #define SS_CHARLIE_MIN_ALPHA 2e-3
 
-#define SS_TREE_ARRAYS 8
+#define SS_TREE_ARRAYS 16
+
+static void normalise_to(const double v[3], const float *fallback[3], size_t j, float *out[3], size_t i)
+{
+    double n = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int a = 0; a < 3; a++)
+        out[a][i] = n > 0 ? (float)(v[a] / n) : fallback[a][j];
+}
+
+/* Centroids and second moments of node i (face f, texel x, y) from its four children in the
+ * finer level C (parallel axis theorem, with chord lengths). */
+static void centroids(const ss_tree_level *C, ss_tree_level *L, int f, int x, int y, size_t i)
+{
+    double o[3] = {0, 0, 0}, c[3] = {0, 0, 0}, so = 0, sc = 0;
+    size_t ch[4];
+    double wo[4], wc[4];
+    for (int k = 0; k < 4; k++) {
+        size_t j = ((size_t)f * C->w + 2 * y + (k >> 1)) * C->w + 2 * x + (k & 1);
+        ch[k] = j;
+        wo[k] = C->om[j];
+        wc[k] = 0.2126 * C->lr[j] + 0.7152 * C->lg[j] + 0.0722 * C->lb[j];
+        so += wo[k];
+        sc += wc[k];
+        o[0] += wo[k] * C->ox[j];
+        o[1] += wo[k] * C->oy[j];
+        o[2] += wo[k] * C->oz[j];
+        c[0] += wc[k] * C->cx[j];
+        c[1] += wc[k] * C->cy[j];
+        c[2] += wc[k] * C->cz[j];
+    }
+    const float *ctr[3] = {L->x, L->y, L->z};
+    float *oo[3] = {L->ox, L->oy, L->oz}, *cc[3] = {L->cx, L->cy, L->cz};
+    normalise_to(o, ctr, i, oo, i);
+    const float *oc[3] = {L->ox, L->oy, L->oz};
+    normalise_to(c, oc, i, cc, i); /* a black node: its luminance centroid is its centroid */
+    double mo = 0, mc = 0;
+    for (int k = 0; k < 4; k++) {
+        size_t j = ch[k];
+        double dx = C->ox[j] - L->ox[i], dy = C->oy[j] - L->oy[i], dz = C->oz[j] - L->oz[i];
+        mo += wo[k] * (C->mo[j] + dx * dx + dy * dy + dz * dz);
+        dx = C->cx[j] - L->cx[i], dy = C->cy[j] - L->cy[i], dz = C->cz[j] - L->cz[i];
+        mc += wc[k] * (C->mc[j] + dx * dx + dy * dy + dz * dz);
+    }
+    L->mo[i] = (float)(so > 0 ? mo / so : 0);
+    L->mc[i] = sc > 0 ? (float)(mc / sc) : L->mo[i];
+}
 
 ss_status ss_tree_build(ss_tree *t, const ss_cubemap *src, ss_error *err)
 {
@@ -47,7 +92,8 @@ ss_status ss_tree_build(ss_tree *t, const ss_cubemap *src, ss_error *err)
         int w = ss_level_size(src->size, p);
         L->w = w;
         L->n = 6 * (size_t)w * (size_t)w;
-        float **arr[SS_TREE_ARRAYS] = {&L->x, &L->y, &L->z, &L->om, &L->lr, &L->lg, &L->lb, &L->rho};
+        float **arr[SS_TREE_ARRAYS] = {&L->x,  &L->y,  &L->z,  &L->om, &L->lr, &L->lg, &L->lb,
+                                       &L->rho, &L->ox, &L->oy, &L->oz, &L->cx, &L->cy, &L->cz, &L->mo, &L->mc};
         for (int a = 0; a < SS_TREE_ARRAYS; a++) {
             *arr[a] = q;
             q += L->n;
@@ -85,6 +131,14 @@ ss_status ss_tree_build(ss_tree *t, const ss_cubemap *src, ss_error *err)
                     L->lg[i] = (float)(px[1] * om);
                     L->lb[i] = (float)(px[2] * om);
                     L->rho[i] = frho;
+                    if (p == 0) {
+                        L->ox[i] = L->cx[i] = d[0];
+                        L->oy[i] = L->cy[i] = d[1];
+                        L->oz[i] = L->cz[i] = d[2];
+                        L->mo[i] = L->mc[i] = 0.0f;
+                    } else {
+                        centroids(&t->lv[p - 1], L, f, x, y, i);
+                    }
                 }
             }
     }
@@ -231,14 +285,113 @@ void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, co
     }
 }
 
+/* W + (m / 4) Lap W for a zonal W(c), c = 1 - e/2: Lap W = (1 - c^2) W_cc - 2 c W_c
+ * = 4 e (1 - e/4) W_ee + 4 c W_e. GGX karis W = c / u^2, u = 1 + k1 e:
+ * W_e = -1/(2 u^2) - 2 k1 c / u^3, W_ee = 2 k1 / u^3 + 6 k1^2 c / u^4. Lambert W = c: Lap W = -2c.
+ * Clamped at 0 (a node straddling the horizon). */
+static inline float node_weight(int kind, float k1, float e, float m)
+{
+    float c = 1.0f - 0.5f * e;
+    c = c > 0.0f ? c : 0.0f;
+    float w, lap;
+    if (kind == 1) {
+        float iu = 1.0f / (1.0f + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+        w = c * iu2;
+        float we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
+        float wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
+        lap = 4.0f * e * (1.0f - 0.25f * e) * wee + 4.0f * c * we;
+    } else {
+        w = c;
+        lap = -2.0f * c;
+    }
+    w += 0.25f * m * lap;
+    return c > 0.0f && w > 0.0f ? w : 0.0f;
+}
+
+static void accumulate_nodes_fast(int kind, float k1, const float *const arr[12], size_t n, const float d[3],
+                                  double acc[4])
+{
+    const float *restrict ox = arr[0], *restrict oy = arr[1], *restrict oz = arr[2], *restrict om = arr[3];
+    const float *restrict mo = arr[4], *restrict cx = arr[5], *restrict cy = arr[6], *restrict cz = arr[7];
+    const float *restrict mc = arr[8], *restrict lr = arr[9], *restrict lg = arr[10], *restrict lb = arr[11];
+    const float nx = d[0], ny = d[1], nz = d[2];
+    for (size_t b = 0; b < n; b += BLOCK) {
+        size_t end = b + BLOCK < n ? b + BLOCK : n, i = b;
+        float aw[LANES] = {0}, ar[LANES] = {0}, ag[LANES] = {0}, ab[LANES] = {0};
+        for (; i + LANES <= end; i += LANES)
+#pragma GCC ivdep
+            for (int l = 0; l < LANES; l++) {
+                float dx = nx - ox[i + l], dy = ny - oy[i + l], dz = nz - oz[i + l];
+                float gx = nx - cx[i + l], gy = ny - cy[i + l], gz = nz - cz[i + l];
+                float w = node_weight(kind, k1, dx * dx + dy * dy + dz * dz, mo[i + l]);
+                float w2 = node_weight(kind, k1, gx * gx + gy * gy + gz * gz, mc[i + l]);
+                aw[l] += w * om[i + l];
+                ar[l] += w2 * lr[i + l];
+                ag[l] += w2 * lg[i + l];
+                ab[l] += w2 * lb[i + l];
+            }
+        for (; i < end; i++) {
+            float dx = nx - ox[i], dy = ny - oy[i], dz = nz - oz[i];
+            float gx = nx - cx[i], gy = ny - cy[i], gz = nz - cz[i];
+            float w = node_weight(kind, k1, dx * dx + dy * dy + dz * dz, mo[i]);
+            float w2 = node_weight(kind, k1, gx * gx + gy * gy + gz * gz, mc[i]);
+            aw[0] += w * om[i];
+            ar[0] += w2 * lr[i];
+            ag[0] += w2 * lg[i];
+            ab[0] += w2 * lb[i];
+        }
+        double sw = 0, sr = 0, sg = 0, sb = 0;
+        for (int l = 0; l < LANES; l++) {
+            sw += aw[l];
+            sr += ar[l];
+            sg += ag[l];
+            sb += ab[l];
+        }
+        acc[0] += sw;
+        acc[1] += sr;
+        acc[2] += sg;
+        acc[3] += sb;
+    }
+}
+
+void ss_kernel_accumulate_nodes(const ss_kernel *k, const float *const a[12], size_t n, const float d[3],
+                                double acc[4])
+{
+    if (k->kind != 0) {
+        accumulate_nodes_fast(k->kind, k->k1, a, n, d, acc);
+        return;
+    }
+    for (size_t b = 0; b < n; b += BLOCK) {
+        size_t end = b + BLOCK < n ? b + BLOCK : n;
+        double sw = 0, sr = 0, sg = 0, sb = 0;
+        for (size_t i = b; i < end; i++) {
+            double dx = d[0] - a[0][i], dy = d[1] - a[1][i], dz = d[2] - a[2][i];
+            double gx = d[0] - a[5][i], gy = d[1] - a[6][i], gz = d[2] - a[7][i];
+            double w = ss_kernel_eval(k, dx * dx + dy * dy + dz * dz);
+            double w2 = ss_kernel_eval(k, gx * gx + gy * gy + gz * gz);
+            sw += w * a[3][i];
+            sr += w2 * a[9][i];
+            sg += w2 * a[10][i];
+            sb += w2 * a[11][i];
+        }
+        acc[0] += sw;
+        acc[1] += sr;
+        acc[2] += sg;
+        acc[3] += sb;
+    }
+}
+
 double ss_texel_integral(const ss_kernel *k, int face, int x, int y, int w, int s, double omega, const double d[3])
 {
+    /* s x s cells, 2 x 2 Gauss-Legendre points per cell (offsets 1/2 -+ 1/(2 sqrt 3)): fourth
+     * order in the cell size, so the result converges fast as s grows. */
+    static const double g[2] = {0.21132486540518713, 0.78867513459481287};
     double h = 2.0 / ((double)w * s), s0 = 2.0 * x / w - 1.0, t0 = 2.0 * y / w - 1.0;
     double sum_wj = 0, sum_j = 0;
-    for (int j = 0; j < s; j++) {
-        double t = t0 + (j + 0.5) * h;
-        for (int i = 0; i < s; i++) {
-            double sc = s0 + (i + 0.5) * h, v[3];
+    for (int j = 0; j < 2 * s; j++) {
+        double t = t0 + (j / 2 + g[j & 1]) * h;
+        for (int i = 0; i < 2 * s; i++) {
+            double sc = s0 + (i / 2 + g[i & 1]) * h, v[3];
             ss_face_st_to_dir(face, sc, t, v);
             double r2 = 1.0 + sc * sc + t * t, inv = 1.0 / sqrt(r2);
             double jac = inv * inv * inv; /* d Omega = ds dt / (1 + s^2 + t^2)^(3/2) */

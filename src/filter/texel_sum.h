@@ -21,6 +21,10 @@ typedef struct ss_tree_level {
     float *om;            /* exact solid angle */
     float *lr, *lg, *lb;  /* mean radiance times the solid angle */
     float *rho;           /* angle from the centre to the farthest texel corner */
+    float *ox, *oy, *oz;  /* solid-angle centroid direction (level 0: the centre) */
+    float *cx, *cy, *cz;  /* luminance-weighted centroid direction (level 0: the centre) */
+    float *mo, *mc;       /* second moments |l - o|^2, |l - c|^2 of the node's level-0 texel
+                             centres about o (solid-angle weighted) and c (luminance weighted) */
 } ss_tree_level;
 
 typedef struct ss_tree {
@@ -54,6 +58,15 @@ void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, co
                           const float *lr, const float *lg, const float *lb, size_t n, const float d[3],
                           double acc[4]);
 
+/* The same for coarse nodes standing for the level-0 texels under them: W at the solid-angle
+ * centroid o for the weights and at the luminance centroid c for the radiance, so both are exact
+ * to first order in the node size (a sun inside a node is weighted where it is), plus the
+ * second-order term (m / 4) Lap W (Lap: the spherical Laplacian of the zonal kernel, m: the
+ * node's second moment) for the fast kernels, which removes the convexity bias of a midpoint
+ * rule in the tail. */
+void ss_kernel_accumulate_nodes(const ss_kernel *k, const float *const a[12], size_t n, const float d[3],
+                                double acc[4]);
+
 /* Sub-texel quadrature: the exact integral of a piecewise-constant source is
  * sum_j L_j Int_{texel j} W, so near the axis of a narrow lobe each level-0 texel j gets an
  * s_j x s_j subdivision, s_j = ceil(q sqrt(Omega_j) / (width + psi_j)) (psi_j: its angle from d).
@@ -65,8 +78,8 @@ double ss_subtexel_radius(const ss_kernel *k, const ss_tree *t, double q);
 void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double radius, const double d[3],
                          double acc[4]);
 
-/* Int_{texel} W by an s x s midpoint rule in face coordinates with the exact Jacobian
- * (1 + s^2 + t^2)^(-3/2), the weights rescaled to the exact texel solid angle `omega`. */
+/* Int_{texel} W over s x s cells in face coordinates, 2 x 2 Gauss points per cell, with the
+ * exact Jacobian (1 + s^2 + t^2)^(-3/2), the weights rescaled to the exact solid angle `omega`. */
 double ss_texel_integral(const ss_kernel *k, int face, int x, int y, int w, int s, double omega, const double d[3]);
 
 /* Default sub-texel quality (measured: see tests/test_reference.c). */

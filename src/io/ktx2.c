@@ -222,6 +222,18 @@ typedef struct ktx2_source {
     const float *data[SS_MAX_LEVELS]; /* level k: faces * w * h texels */
 } ktx2_source;
 
+/* lcm(texel block size, 4): the KTX2 level alignment for uncompressed formats. */
+static uint64_t level_alignment(size_t bpp)
+{
+    uint64_t a = bpp, b = 4;
+    while (b) {
+        uint64_t t = a % b;
+        a = b;
+        b = t;
+    }
+    return (uint64_t)bpp / a * 4u;
+}
+
 static uint64_t align_up(uint64_t v, uint64_t a)
 {
     return (v + a - 1u) / a * a;
@@ -239,7 +251,7 @@ static ss_status write_ktx2(const char *path, const ktx2_source *src, const ss_s
     if (!vi)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: unknown pixel format %d", path, (int)pixel);
     size_t bpp = ss_pixel_bytes(pixel);
-    uint64_t align = bpp % 4u == 0 ? bpp : bpp * 4u; /* lcm(texel block size, 4) for 4, 8, 16 */
+    uint64_t align = level_alignment(bpp);
 
     unsigned char *kvd = NULL;
     uint32_t kvd_len = 0;
@@ -498,7 +510,7 @@ ss_status ss_read_ktx2(const char *path, const ss_limits *lim, int all_levels, s
             goto done;
     }
     size_t bpp = ss_pixel_bytes(vi->pixel);
-    uint64_t align = bpp % 4u == 0 ? bpp : bpp * 4u;
+    uint64_t align = level_alignment(bpp);
     int keep = all_levels ? (int)levels : 1;
     size_t need = ss_cubemap_bytes((int)width, all_levels ? (int)levels : full);
     if (need == 0 || need > L.max_bytes) {

@@ -121,8 +121,10 @@ ss_status ss_save_preview(const char *path, const ss_cubemap *cm, const ss_previ
         width = 4 * cell * (o->level < 0 ? (size_t)cm->levels : 1);
         height = 3 * cell;
     }
-    if (width > (1u << 24) || height > (1u << 24) || width * height > ((size_t)1 << 30))
-        return ss_error_set(err, SS_ERR_LIMIT, "%s: preview of %zux%zu pixels is too large", path, width, height);
+    /* 2^28 pixels (1 GiB of RGBA8): an all-levels strip of a 2048 cube would be 0.6 G pixels. */
+    if (width > (1u << 24) || height > (1u << 24) || width * height > ((size_t)1 << 28))
+        return ss_error_set(err, SS_ERR_LIMIT, "%s: a preview of %zux%zu pixels is too large; preview one level",
+                            path, width, height);
     unsigned char *img = calloc(width * height, 4);
     if (!img)
         return ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory for a %zux%zu preview", path, width, height);

@@ -73,15 +73,22 @@ const char *ss_lut_channel_name(const ss_lut_options *o, int k)
     return k >= 0 && k < n ? names[plan[k]] : NULL;
 }
 
+static double texel_coord(const ss_lut_options *o, int i)
+{
+    if (o->endpoints)
+        return o->size > 1 ? (double)i / (o->size - 1) : 0.5;
+    return (i + 0.5) / o->size;
+}
+
 double ss_lut_texel_nov(const ss_lut_options *o, int i)
 {
-    double x = (i + 0.5) / o->size;
+    double x = texel_coord(o, i);
     return o->x_axis == SS_LUT_X_SQRT_NOV ? x * x : x;
 }
 
 double ss_lut_texel_roughness(const ss_lut_options *o, int j)
 {
-    return (j + 0.5) / o->size;
+    return texel_coord(o, j);
 }
 
 typedef struct lut_job {
@@ -171,13 +178,14 @@ int ss_lut_json(const ss_lut_options *o, char *buf, size_t n)
             return -1;
         len += (size_t)w;
     }
+    const char *ci = o->endpoints ? "i / (N - 1)" : "(i + 0.5) / N", *cj = o->endpoints ? "j / (N - 1)" : "(j + 0.5) / N";
     w = snprintf(buf + len, n - len,
-                 "], \"x\": {\"quantity\": \"%s\", \"texel_centres\": \"(i + 0.5) / N\"}, "
-                 "\"y\": {\"quantity\": \"perceptual_roughness\", \"texel_centres\": \"(j + 0.5) / N\", "
+                 "], \"x\": {\"quantity\": \"%s\", \"texel_centres\": \"%s\"}, "
+                 "\"y\": {\"quantity\": \"perceptual_roughness\", \"texel_centres\": \"%s\", "
                  "\"row0\": \"first row in memory (texture v = 0)\"}, \"alpha\": \"roughness^2\", "
                  "\"ggx\": {\"D\": \"ggx\", \"V\": \"smith-height-correlated\", \"fresnel\": \"schlick\"}, "
                  "\"disney\": \"frostbite-renormalised-burley\", \"charlie_visibility\": \"%s\"}",
-                 o->x_axis == SS_LUT_X_SQRT_NOV ? "sqrt(n.v)" : "n.v",
+                 o->x_axis == SS_LUT_X_SQRT_NOV ? "sqrt(n.v)" : "n.v", ci, cj,
                  ss_charlie_visibility_name(o->charlie_visibility));
     if (w < 0 || (size_t)w >= n - len)
         return -1;

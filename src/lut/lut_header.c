@@ -39,10 +39,12 @@ ss_status ss_lut_write_header(const char *path, const ss_image *lut, const ss_lu
         const char *cn = ss_lut_channel_name(opt, c);
         fprintf(fp, "%s %c = %s", c ? "," : "", "RGBA"[c], cn ? cn : "?");
     }
-    fprintf(fp, ".\n * x (column i) = %s = (i + 0.5) / %d; y (row j, row 0 first) = perceptual roughness\n",
-            opt->x_axis == SS_LUT_X_SQRT_NOV ? "sqrt(n.v)" : "n.v", lut->width);
-    fprintf(fp, " * = (j + 0.5) / %d. Upload rows in order: texture(lut, vec2(x, roughness)), no flip.\n",
-            lut->height);
+    fprintf(fp, ".\n * x (column i) = %s = %s / %d; y (row j, row 0 first) = perceptual roughness\n",
+            opt->x_axis == SS_LUT_X_SQRT_NOV ? "sqrt(n.v)" : "n.v", opt->endpoints ? "i" : "(i + 0.5)",
+            opt->endpoints ? lut->width - 1 : lut->width);
+    fprintf(fp, " * = %s / %d. Upload rows in order: texture(lut, vec2(x, roughness)), no flip%s.\n",
+            opt->endpoints ? "j" : "(j + 0.5)", opt->endpoints ? lut->height - 1 : lut->height,
+            opt->endpoints ? ", coordinates remapped by (0.5 + x (N - 1)) / N" : "");
     fprintf(fp, " * splitsum.lut: ");
     for (const char *p = json; *p; p++) {
         fputc(*p, fp);

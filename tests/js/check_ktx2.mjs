@@ -1,10 +1,11 @@
 // Validates a KTX2 file written by splitsum with an independent parser (ktx-parse).
-// usage: node check_ktx2.mjs FILE VKFORMAT WIDTH HEIGHT FACES LEVELS LEVELS_JSON(0|1)
+// usage: node check_ktx2.mjs FILE VKFORMAT WIDTH HEIGHT FACES LEVELS LEVELS_JSON(0|1) [SAME_AS]
+// SAME_AS: another KTX2 file whose level data must be byte-identical.
 // Exits 1 with one line per problem.
 import { readFileSync } from 'node:fs';
 import { read } from 'ktx-parse';
 
-const [file, vk, w, h, faces, levels, wantJson] = process.argv.slice(2);
+const [file, vk, w, h, faces, levels, wantJson, sameAs] = process.argv.slice(2);
 const want = { vkFormat: +vk, width: +w, height: +h, faces: +faces, levels: +levels, json: wantJson === '1' };
 const problems = [];
 const check = (cond, what) => { if (!cond) problems.push(what); };
@@ -111,6 +112,16 @@ if (want.json) {
   }
 } else {
   check(raw === undefined, 'unexpected splitsum.levels');
+}
+
+if (sameAs) {
+  const o = readFileSync(sameAs);
+  const other = read(new Uint8Array(o.buffer, o.byteOffset, o.byteLength));
+  check(other.levels.length === c.levels.length, `${sameAs} has ${other.levels.length} levels`);
+  c.levels.forEach((lvl, k) => {
+    const b = other.levels[k] && other.levels[k].levelData;
+    check(b && Buffer.compare(Buffer.from(lvl.levelData), Buffer.from(b)) === 0, `level ${k} differs from ${sameAs}`);
+  });
 }
 
 if (problems.length) {
