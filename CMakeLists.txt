@@ -127,4 +127,23 @@ if(SPLITSUM_FUZZ)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
   endforeach()
+  # ---- h4 (issue 6): the CLI argument fuzzer links the CLI's sources, main() renamed
+  # (fuzz/cli_main_renamed.c includes cli/main.c), and the seed-corpus generator. ----
+  set(SS_FUZZ_CLI_SOURCES ${SS_CLI_SOURCES})
+  list(REMOVE_ITEM SS_FUZZ_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.c)
+  target_sources(fuzz_cli_args PRIVATE ${SS_FUZZ_CLI_SOURCES} fuzz/cli_main_renamed.c)
+  target_include_directories(fuzz_cli_args PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  target_compile_definitions(fuzz_cli_args PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}")
+  add_executable(ss_fuzz_seedgen fuzz/seedgen.c)
+  target_include_directories(ss_fuzz_seedgen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_options(ss_fuzz_seedgen PRIVATE ${SS_WARNINGS})
+  target_link_libraries(ss_fuzz_seedgen PRIVATE splitsum Threads::Threads)
+endif()
+
+# The C example in docs/ is built and run so that it stays correct.
+if(SPLITSUM_TESTS)
+  add_executable(docs_example docs/example.c)
+  target_compile_options(docs_example PRIVATE ${SS_WARNINGS})
+  target_link_libraries(docs_example PRIVATE splitsum Threads::Threads)
+  add_test(NAME docs_example COMMAND docs_example "" ${CMAKE_CURRENT_BINARY_DIR}/testtmp)
 endif()

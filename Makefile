@@ -2,6 +2,9 @@
 #                            make test  (deps, build, the whole ctest suite)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
+VALGRIND_BUILD ?= build-valgrind
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 30
 JOBS ?= 2
 
 .PHONY: all deps build demo test test-sanitize test-valgrind fuzz bench clean
@@ -36,5 +39,24 @@ test-sanitize: deps tests/js/node_modules
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  SS_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
 
+# libFuzzer (clang, ASan + UBSan): every reader, ss_load_environment and the CLI argument
+# parser, FUZZ_SECONDS each (default 30). A crash fails the target; see docs/robustness.md.
+fuzz: deps
+	FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_JOBS=$(JOBS) ./scripts/fuzz.sh
+
+# The ctest suite once under valgrind memcheck (Debug build): any error or definite/indirect
+# leak fails the test (exit 99: the CLI itself exits 1 on bad input, which tests expect). Programs
+# that run the CLI are traced into it; system tools (bash, node) are not. SS_SANITIZED=1 and
+# SS_VALGRIND=1 shrink the heavier tests.
+VALGRIND_OPTS = --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+  --show-leak-kinds=definite,indirect --track-origins=no --trace-children=yes \
+  --trace-children-skip=/usr/*,/bin/*,/sbin/* --quiet
+test-valgrind: deps tests/js/node_modules
+	cmake -S . -B $(VALGRIND_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSPLITSUM_BENCH=OFF -DCMAKE_C_FLAGS=-O1
+	cmake --build $(VALGRIND_BUILD) -j $(JOBS)
+	cd $(VALGRIND_BUILD) && SS_SANITIZED=1 SS_VALGRIND=1 ctest -T memcheck -j $(JOBS) --output-on-failure \
+	  --overwrite MemoryCheckCommand=$$(command -v valgrind) \
+	  --overwrite "MemoryCheckCommandOptions=$(VALGRIND_OPTS)"
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(VALGRIND_BUILD) $(FUZZ_BUILD) out

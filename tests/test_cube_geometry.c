@@ -107,6 +107,23 @@ int main(void)
         ss_cubemap_mean(&cm, k, mk);
         for (int c = 0; c < 3; c++) CHECK_NEAR(mk[c], m0[c], 1e-5 * m0[c]);
     }
+    /* Odd widths (25 -> 12 -> 6 -> 3 -> 1) keep the mean too, with either filter. */
+    for (int box = 0; box < 2; box++) {
+        ss_cubemap odd;
+        CHECK(ss_cubemap_alloc(&odd, 25, 0, &err) == SS_OK);
+        fill_smooth(&odd);
+        if (box)
+            ss_cubemap_build_mips_box(&odd, 0);
+        else
+            ss_cubemap_build_mips(&odd, 0);
+        ss_cubemap_mean(&odd, 0, m0);
+        for (int k = 1; k < odd.levels; k++) {
+            ss_cubemap_mean(&odd, k, mk);
+            /* the box filter ignores the cube's texel distortion: close, not exact */
+            for (int c = 0; c < 3; c++) CHECK_NEAR(mk[c], m0[c], (box ? 2e-2 : 1e-5) * m0[c]);
+        }
+        ss_cubemap_free(&odd);
+    }
     /* Trilinear at an integer lod equals bilinear of that level. */
     float d[3] = {0.3f, -0.5f, 0.8f}, t[4], bl[4];
     ss_cubemap_sample_trilinear(&cm, 2.0f, d, t);

@@ -2,6 +2,7 @@
  * zero / huge / overflowing dimensions, RLE runs past the end, bad level and face counts,
  * unsupported formats) and every command run on each of them. Each run must exit with 1 or 2
  * (not a signal), print a message naming the file on stderr, and leave no output file. */
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdint.h>
@@ -45,6 +46,42 @@ static int exists(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0;
+}
+
+static int is_dir(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* Entries other than . and .. in a folder. */
+static int dir_entries(const char *path)
+{
+    DIR *d = opendir(path);
+    if (!d)
+        return 0;
+    int n = 0;
+    struct dirent *de;
+    while ((de = readdir(d)) != NULL)
+        if (strcmp(de->d_name, ".") != 0 && strcmp(de->d_name, "..") != 0)
+            n++;
+    closedir(d);
+    return n;
+}
+
+/* Atomic writers leave "<name>.tmp-XXXXXX" only when they fail to clean up. */
+static int count_temporaries(const char *path)
+{
+    DIR *d = opendir(path);
+    if (!d)
+        return 0;
+    int n = 0;
+    struct dirent *de;
+    while ((de = readdir(d)) != NULL)
+        if (strstr(de->d_name, ".tmp-"))
+            n++;
+    closedir(d);
+    return n;
 }
 
 /* Runs the CLI with argv, stderr to a file; returns the wait status. */
@@ -126,11 +163,16 @@ static void attack(const char *name, const void *data, size_t n, const char *ext
         if (text && (strstr(text, "AddressSanitizer") || strstr(text, "runtime error")))
             CHECK_MSG(0, "%s %s: sanitizer report:\n%s", cmds[c].cmd, in, text);
         if (out[0]) {
-            CHECK_MSG(!exists(out), "%s %s: left an output %s", cmds[c].cmd, in, out);
-            char probe[1300];
-            snprintf(probe, sizeof probe, "%s/manifest.json", out);
-            CHECK_MSG(!exists(probe), "%s: bake left %s", in, probe);
+            /* bake may create its output folder before it reads the input; an empty folder is
+             * not a partial output, any file inside it (or a stray temporary) is. */
+            if (is_dir(out)) {
+                CHECK_MSG(dir_entries(out) == 0, "%s %s: left files in %s", cmds[c].cmd, in, out);
+                rmdir(out);
+            } else {
+                CHECK_MSG(!exists(out), "%s %s: left an output %s", cmds[c].cmd, in, out);
+            }
         }
+        CHECK_MSG(count_temporaries(dir) == 0, "%s %s: left a *.tmp-* file in %s", cmds[c].cmd, in, dir);
         free(text);
         free(msg);
     }

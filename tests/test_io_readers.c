@@ -314,6 +314,21 @@ static void test_sanitize_and_exr_variants(void)
         CHECK(ok);
         ss_image_free(&img);
     }
+    /* 32-bit unsigned integer channels (whole numbers survive exactly). */
+    for (int i = 0; i < w * h; i++)
+        for (int c = 0; c < 3; c++)
+            src[i * 4 + c] = (float)((i * 7 + c) % 1000);
+    test_tmp_path("uint.exr", p, sizeof p);
+    CHECK(write_exr(p, w, h, "RGB", EXR_PIXEL_UINT, 0, EXR_COMPRESSION_ZIP, 0, 0, src) == 0);
+    CHECK(ss_load_image(p, NULL, &img, &rep, &err) == SS_OK);
+    if (img.data) {
+        int ok = 1;
+        for (int i = 0; i < w * h; i++)
+            for (int c = 0; c < 3; c++)
+                ok &= img.data[i * 4 + c] == src[i * 4 + c];
+        CHECK_MSG(ok, "uint channels differ: %g vs %g", img.data[4], src[4]);
+        ss_image_free(&img);
+    }
     /* NaN, Inf, negatives: 3 NaN, 2 Inf (one negative Inf), 4 negatives. */
     for (int i = 0; i < w * h * 4; i++)
         src[i] = 1.0f;
@@ -570,6 +585,56 @@ static void test_magic_not_extension(void)
     ss_image_free(&img);
 }
 
+/* KTX2 / DDS cubes (written by the library's own writers): detected by magic, every level
+ * kept with all_levels, face-size changes through the pyramid keep the mean. */
+static void test_cube_files(void)
+{
+    ss_cubemap sky, cm;
+    ss_error err;
+    ss_load_report rep;
+    if (ss_builtin_sky(32, &sky, &err) != SS_OK) {
+        CHECK_MSG(0, "%s", err.message);
+        return;
+    }
+    const char *names[2] = {"cube.ktx2", "cube.dds"};
+    for (int i = 0; i < 2; i++) {
+        char p[1024];
+        test_tmp_path(names[i], p, sizeof p);
+        ss_save_options so;
+        ss_save_options_default(&so);
+        so.pixel = SS_PIXEL_RGBA32F;
+        if (ss_save_cubemap(p, &sky, &so, &err) != SS_OK) {
+            CHECK_MSG(0, "%s", err.message);
+            continue;
+        }
+        ss_load_options opt;
+        ss_load_options_default(&opt);
+        opt.all_levels = 1;
+        CHECK(ss_load_environment(p, &opt, &cm, &rep, &err) == SS_OK);
+        if (cm.data) {
+            CHECK(rep.layout == SS_LAYOUT_CUBE && strcmp(rep.format, i ? "dds" : "ktx2") == 0);
+            CHECK(cm.size == 32 && cm.levels == sky.levels);
+            CHECK(memcmp(cm.data, sky.data, ss_cubemap_bytes(32, sky.levels)) == 0);
+            ss_cubemap_free(&cm);
+        }
+        opt.all_levels = 0;
+        opt.face_size = 8;
+        CHECK(ss_load_environment(p, &opt, &cm, &rep, &err) == SS_OK);
+        if (cm.data) {
+            double a[3], b[3];
+            ss_cubemap_mean(&cm, 0, a);
+            ss_cubemap_mean(&sky, 0, b);
+            CHECK(cm.size == 8 && cm.levels == 4);
+            CHECK_NEAR(a[1], b[1], 1e-5 * b[1]);
+            ss_cubemap_free(&cm);
+        }
+        opt.face_size = 0;
+        opt.layout = SS_LAYOUT_EQUIRECT;
+        CHECK(ss_load_environment(p, &opt, &cm, &rep, &err) == SS_ERR_INVALID_ARG);
+    }
+    ss_cubemap_free(&sky);
+}
+
 int main(void)
 {
     test_real_files();
@@ -582,5 +647,6 @@ int main(void)
     test_cross(1);
     test_faces();
     test_magic_not_extension();
+    test_cube_files();
     return test_finish("test_io_readers");
 }

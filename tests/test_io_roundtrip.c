@@ -547,6 +547,55 @@ static void test_packed_extremes(void)
     ss_cubemap_free(&cm);
 }
 
+/* Random byte corruption of valid KTX2 / DDS files: every outcome is either a clean error
+ * naming the file or a cube of the declared size (run under ASan / UBSan this is a small fuzz). */
+static void test_mutations(void)
+{
+    const char *names[2] = {"rt_cube_rgba16f.ktx2", "rt_cube_rgba16f.dds"};
+    int runs = getenv("SS_SANITIZED") ? 150 : 400;
+    for (int f = 0; f < 2; f++) {
+        char path[1024], bad[1024];
+        test_tmp_path(names[f], path, sizeof path);
+        test_tmp_path(f == 0 ? "rt_mut.ktx2" : "rt_mut.dds", bad, sizeof bad);
+        long n;
+        unsigned char *orig = slurp(path, &n);
+        CHECK(orig != NULL && n > 200);
+        if (!orig || n <= 200) {
+            free(orig);
+            continue;
+        }
+        unsigned char *b = malloc((size_t)n);
+        int ok = 0, failed = 0, unnamed = 0;
+        for (int r = 0; r < runs; r++) {
+            memcpy(b, orig, (size_t)n);
+            int flips = 1 + (int)(frand() * 4.0f);
+            for (int i = 0; i < flips; i++) {
+                /* Mostly the header and index, where a lie can do harm. */
+                long at = frand() < 0.8f ? (long)(frand() * 200.0f) : (long)(frand() * (float)n);
+                b[at] = (unsigned char)(frand() * 256.0f);
+            }
+            spit(bad, b, n);
+            ss_cubemap cm;
+            ss_error err;
+            ss_status st = f == 0 ? ss_read_ktx2(bad, NULL, r & 1, &cm, NULL, 0, &err)
+                                  : ss_read_dds(bad, NULL, r & 1, &cm, &err);
+            if (st == SS_OK) {
+                ok++;
+                CHECK(cm.size >= 1 && cm.levels >= 1 && cm.data != NULL);
+                ss_cubemap_free(&cm);
+            } else {
+                failed++;
+                unnamed += strstr(err.message, bad) == NULL;
+            }
+        }
+        printf("  %s: %d corrupted copies read, %d rejected\n", names[f], ok, failed);
+        CHECK_MSG(unnamed == 0, "%d errors do not name the file", unnamed);
+        CHECK(failed > 0);
+        free(b);
+        free(orig);
+    }
+}
+
 /* Previews: the cross puts each face in its documented cell; all-levels and face layouts have
  * the documented sizes; the clamp operator is the identity below 1 up to 8-bit sRGB steps. */
 static void test_preview(void)
@@ -677,5 +726,6 @@ int main(int argc, char **argv)
     test_atomic();
     test_packed_extremes();
     test_preview();
+    test_mutations();
     return test_finish("test_io_roundtrip");
 }

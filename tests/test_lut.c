@@ -324,11 +324,19 @@ int main(void)
          * brute-force 6000 x 12000 midpoint sum over l 1.2091) and 0.7 % (j = 3, n.v 7.5/128:
          * cmgen 1.0273, ours and brute force 1.0201): S is steep there and cmgen's 1024 samples
          * do not resolve the lobe. docs/lut.md has the numbers. */
-        double wlow = 0, wmid = 0, wrel = 0;
+        double wlow = 0, wmid = 0, wrel = 0, wms = 0, wms01 = 0;
         for (int j = 0; j < 128; j = j < 3 ? j + 1 : j + 3)
             for (int i = 0; i < 128; i += (j < 3 ? 1 : 3)) {
                 double nv = (i + 0.5) / 128, pr = fmin(1.0, (j + 1.5) / 128);
                 double s = ss_fgd_charlie(nv, pr, SS_CHARLIE_V_ASHIKHMIN);
+                /* its R = B, G = A + B channels: A + B carries both channels' grazing errors (worst
+                 * at n.v 1/256, r 0.22: A 0.0121 + B 0.0019 = 0.0139; n.v >= 0.1: 0.0093) */
+                ss_fgd_ggx(nv, pr, &a, &b);
+                double ems = fmax(fabs(b - ss_half_to_float(h[(j * 128 + i) * 3])),
+                                  fabs(a + b - ss_half_to_float(h[(j * 128 + i) * 3 + 1])));
+                wms = fmax(wms, ems);
+                if (nv >= 0.1)
+                    wms01 = fmax(wms01, ems);
                 double theirs = ss_half_to_float(h[(j * 128 + i) * 3 + 2]);
                 /* relative to max(1, S): half floats hold S up to ~18 at 5e-4 relative */
                 double e = fabs(s - theirs) / fmax(1.0, fabs(theirs));
@@ -342,6 +350,8 @@ int main(void)
         printf("cmgen cloth 128: max |S| diff / max(1, S): rows >= 16 %.5f, rows 3-15 %.4f, rows 0-2 %.4f\n",
                wrel, wmid, wlow);
         CHECK(wrel <= 1e-3 && wmid <= 0.01 && wlow <= 0.05);
+        printf("cmgen multiscatter 128: max |B|, |A+B| diff %.4f (n.v >= 0.1: %.4f)\n", wms, wms01);
+        CHECK(wms <= 0.0145 && wms01 <= 0.0095);
     }
     free(h);
     return test_finish("test_lut");

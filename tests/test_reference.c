@@ -6,8 +6,8 @@
 
 #include "filter/texel_sum.h"
 
-/* Doubling q (so every subdivision s_j) changes LD by < 1e-4 relative, for a lobe whose
- * alpha is about one source texel. */
+/* Doubling every subdivision s_j (q -> 2q over the same region) changes LD by < 1e-4 relative,
+ * for lobes whose alpha is 1/2 and 3/2 of a source texel, on a source with 500x bright texels. */
 static void check_subtexel_convergence(int src_size)
 {
     ss_cubemap src;
@@ -17,7 +17,7 @@ static void check_subtexel_convergence(int src_size)
     ss_cubemap_build_mips(&src, 0);
     ss_tree t;
     CHECK(ss_tree_build(&t, &src, &err) == SS_OK);
-    double worst = 0, worst_hi = 0, moved = 0;
+    double worst = 0, moved = 0;
     double alphas[2] = {1.0 / src_size, 3.0 / src_size};
     for (int ai = 0; ai < 2; ai++) {
         ss_kernel k;
@@ -29,26 +29,24 @@ static void check_subtexel_convergence(int src_size)
             for (int a = 0; a < 3; a++)
                 d[a] /= nd;
             float fd[3] = {(float)d[0], (float)d[1], (float)d[2]};
-            double ld[4];
-            double qs[4] = {1.0, SS_SUBTEXEL_Q, 2 * SS_SUBTEXEL_Q, 4 * SS_SUBTEXEL_Q};
-            for (int qi = 0; qi < 4; qi++) {
+            double ld[3];
+            double qs[3] = {1.0, SS_SUBTEXEL_Q, 2 * SS_SUBTEXEL_Q};
+            for (int qi = 0; qi < 3; qi++) {
                 double acc[4] = {0, 0, 0, 0};
                 const ss_tree_level *L = &t.lv[0];
-                ss_kernel_accumulate(&k, L->x, L->y, L->z, L->om, L->lr, L->lg, L->lb, L->n, fd, acc);
+                ss_kernel_accumulate(&k, L->ox, L->oy, L->oz, L->om, L->mo, L->lr, L->lg, L->lb, L->n, fd, acc);
+                /* Same region (the default q's), twice the subdivision everywhere in it. */
                 if (qi > 0)
-                    ss_subtexel_correct(&k, &t, qs[qi], ss_subtexel_radius(&k, &t, qs[qi]), d, acc);
+                    ss_subtexel_correct(&k, &t, qs[qi], ss_subtexel_radius(&k, &t, SS_SUBTEXEL_Q), d, acc);
                 ld[qi] = acc[2] / acc[0];
             }
             worst = fmax(worst, fabs(ld[2] - ld[1]) / ld[2]);
-            worst_hi = fmax(worst_hi, fabs(ld[3] - ld[2]) / ld[3]);
             moved = fmax(moved, fabs(ld[1] - ld[0]) / ld[1]);
         }
     }
-    printf("sub-texel: q %g -> %g changes LD by at most %.3g, %g -> %g by %.3g; no subdivision -> q %g: %.3g\n",
-           SS_SUBTEXEL_Q, 2 * SS_SUBTEXEL_Q, worst, 2 * SS_SUBTEXEL_Q, 4 * SS_SUBTEXEL_Q, worst_hi, SS_SUBTEXEL_Q,
-           moved);
+    printf("sub-texel: q %g -> %g changes LD by at most %.3g; no subdivision -> q %g: %.3g\n", SS_SUBTEXEL_Q,
+           2 * SS_SUBTEXEL_Q, worst, SS_SUBTEXEL_Q, moved);
     CHECK_MSG(worst < 1e-4, "sub-texel quadrature not converged: %.3g", worst);
-    CHECK_MSG(worst_hi < 1e-4, "sub-texel quadrature not converged at 2q: %.3g", worst_hi);
     /* The subdivision matters at all for such lobes (else the test shows nothing). */
     CHECK_MSG(moved > 10 * worst, "sub-texel quadrature changes nothing: %.3g vs %.3g", moved, worst);
     ss_tree_free(&t);

@@ -70,6 +70,9 @@ void ss_texel_dir(int face, int x, int y, int w, float dir[3]);
 /* Face of a direction and its continuous texel coordinates (u, v) in [0, w]. */
 int ss_dir_to_texel(const float dir[3], int w, double *u, double *v);
 
+/* Exact solid angle of the face rectangle [s0, s1] x [t0, t1] (face coordinates in [-1, 1]). */
+double ss_face_rect_solid_angle(double s0, double t0, double s1, double t1);
+
 /* Exact solid angle of texel (x, y) of a face of width w (the same on every face). */
 double ss_texel_solid_angle(int x, int y, int w);
 
@@ -88,8 +91,10 @@ void ss_cubemap_sample_trilinear(const ss_cubemap *cm, float lod, const float di
 
 /* ---- pyramid ---- */
 
-/* Rebuilds levels first+1 .. levels-1 from level `first` by solid-angle-weighted 2x2 averaging
- * (exact: the four children partition their parent, so mean radiance is preserved). */
+/* Rebuilds levels first+1 .. levels-1 from level `first` by solid-angle-weighted averaging of
+ * the children each parent covers: 2x2 for even widths; for odd widths (25 -> 12) each child
+ * contributes the exact solid angle of its overlap with the parent. Children partition their
+ * parents either way, so the mean radiance is preserved exactly. */
 void ss_cubemap_build_mips(ss_cubemap *cm, int first);
 
 /* The same with a plain 2x2 box average (HDRP's pyramid; slightly biased near face edges). */

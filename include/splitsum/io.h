@@ -65,9 +65,14 @@ typedef struct ss_load_report {
 
 void ss_load_options_default(ss_load_options *opt);
 
+/* The input name of the built-in sky (ss_builtin_sky), accepted wherever a path is, and its
+ * face size when none is asked for. */
+#define SS_BUILTIN_SKY "builtin:sky"
+#define SS_BUILTIN_SKY_SIZE 256
+
 /* Loads an environment into `out` (allocated here; free with ss_cubemap_free). Unless
  * all_levels is set, level 0 holds the loaded cube and the mip chain is rebuilt from it.
- * `path` may be a face pattern (see ss_find_faces). rep may be NULL. */
+ * `path` may be a face pattern (see ss_find_faces) or SS_BUILTIN_SKY. rep may be NULL. */
 ss_status ss_load_environment(const char *path, const ss_load_options *opt, ss_cubemap *out,
                               ss_load_report *rep, ss_error *err);
 

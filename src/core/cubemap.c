@@ -151,12 +151,15 @@ static double area_element(double x, double y)
     return atan2(x * y, sqrt(x * x + y * y + 1.0));
 }
 
+double ss_face_rect_solid_angle(double s0, double t0, double s1, double t1)
+{
+    return area_element(s0, t0) - area_element(s0, t1) - area_element(s1, t0) + area_element(s1, t1);
+}
+
 double ss_texel_solid_angle(int x, int y, int w)
 {
     double inv = 2.0 / w;
-    double x0 = x * inv - 1.0, x1 = (x + 1) * inv - 1.0;
-    double y0 = y * inv - 1.0, y1 = (y + 1) * inv - 1.0;
-    return area_element(x0, y0) - area_element(x0, y1) - area_element(x1, y0) + area_element(x1, y1);
+    return ss_face_rect_solid_angle(x * inv - 1.0, y * inv - 1.0, (x + 1) * inv - 1.0, (y + 1) * inv - 1.0);
 }
 
 void ss_cubemap_mean(const ss_cubemap *cm, int level, double rgb[3])

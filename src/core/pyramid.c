@@ -1,5 +1,40 @@
-/* Mip pyramid by solid-angle-weighted 2x2 averaging. */
+/* Mip pyramid by solid-angle-weighted averaging (box: plain averaging, as HDRP). */
+#include <math.h>
+
 #include "splitsum/cubemap.h"
+
+/* A parent of width w over children of odd width pw: every child overlapping the parent
+ * contributes its overlap's solid angle (or, for the box filter, its overlap's face area). */
+static void downsample_general(ss_cubemap *cm, int k, int box)
+{
+    int w = ss_level_size(cm->size, k), pw = ss_level_size(cm->size, k - 1);
+    double ratio = (double)pw / w;
+    for (int y = 0; y < w; y++)
+        for (int x = 0; x < w; x++) {
+            double ua = x * ratio, ub = (x + 1) * ratio, va = y * ratio, vb = (y + 1) * ratio;
+            int j0 = (int)floor(ua), j1 = (int)ceil(ub), i0 = (int)floor(va), i1 = (int)ceil(vb);
+            for (int f = 0; f < 6; f++) {
+                double acc[3] = {0, 0, 0}, wsum = 0;
+                for (int cy = i0; cy < i1 && cy < pw; cy++)
+                    for (int cx = j0; cx < j1 && cx < pw; cx++) {
+                        double u0 = fmax(cx, ua), u1 = fmin(cx + 1, ub), v0 = fmax(cy, va), v1 = fmin(cy + 1, vb);
+                        if (u1 <= u0 || v1 <= v0)
+                            continue;
+                        double om = box ? (u1 - u0) * (v1 - v0)
+                                        : ss_face_rect_solid_angle(2 * u0 / pw - 1, 2 * v0 / pw - 1, 2 * u1 / pw - 1,
+                                                                   2 * v1 / pw - 1);
+                        const float *c = ss_cubemap_texel(cm, k - 1, f, cx, cy);
+                        for (int i = 0; i < 3; i++)
+                            acc[i] += om * c[i];
+                        wsum += om;
+                    }
+                float *o = ss_cubemap_texel(cm, k, f, x, y);
+                for (int i = 0; i < 3; i++)
+                    o[i] = (float)(acc[i] / wsum);
+                o[3] = 1.0f;
+            }
+        }
+}
 
 static void build(ss_cubemap *cm, int first, int box)
 {
@@ -9,6 +44,10 @@ static void build(ss_cubemap *cm, int first, int box)
             for (int f = 0; f < 6; f++)
                 for (int i = 0; i < 4; i++)
                     ss_cubemap_face(cm, k, f)[i] = ss_cubemap_face(cm, k - 1, f)[i];
+            continue;
+        }
+        if (pw != 2 * w) {
+            downsample_general(cm, k, box);
             continue;
         }
         for (int y = 0; y < w; y++)

@@ -35,9 +35,12 @@ double ss_lobe_weight(ss_lobe lobe, ss_weight weight, double a, double c)
          * underflow to 0 for every c once a < ~1e-3, and the normaliser with it; here the peak
          * (at c = 2a / (1 + 2a)) is ~2a / e, and the exponent is clamped at -80 so that no texel
          * above the horizon gets weight 0 even in float sums (the clamped tail is below 1e-30 of
-         * the lobe's mass). alpha is floored at SS_LOBE_CHARLIE_MIN_ALPHA (lobe.h). */
+         * the lobe's mass; only the axis itself, c = 1, stays 0). alpha is floored at
+         * SS_LOBE_CHARLIE_MIN_ALPHA (lobe.h). */
+        if (c >= 1.0)
+            return 0.0; /* sin(theta_h) = 0 on the lobe axis: D_c is exactly 0 there */
         double af = a > SS_LOBE_CHARLIE_MIN_ALPHA ? a : SS_LOBE_CHARLIE_MIN_ALPHA;
-        double e = c < 1.0 ? log1p(-c) / (2.0 * af) : -INFINITY;
+        double e = log1p(-c) / (2.0 * af);
         if (e < -80.0)
             e = -80.0;
         return c * exp(e);

@@ -12,16 +12,20 @@
  * node (a sun) must meet a bound that shrinks with its luminance: the first-order error of a
  * node is (W(l) - W(centre)) (L - LD) Omega. |W'| and |W'|/W are tabulated per level; their
  * interval maxima come from sparse tables, so a test costs O(1). Nodes beyond every texel's
- * horizon are skipped; level-0 nodes are always accepted. Every texel sums W(centre) Omega and
- * W(centre) L Omega over a cut (the reference's vectorised loop) plus the reference's sub-texel
- * quadrature near the axis of a narrow lobe (the cut keeps level 0 there).
+ * horizon are skipped; level-0 nodes are always accepted, and so is level 0 wherever the
+ * reference subdivides texels (near the axis of a narrow lobe), so its sub-texel correction
+ * applies unchanged. Every texel then sums, over the cut, W at each node's solid-angle centroid
+ * times Omega and W at its luminous-flux centroid times L Omega, each with the node's
+ * second-moment term (texel_sum.h): a sun inside a coarse node is weighted where it is, and the
+ * convexity of the tail does not bias the normalisation. Measured (blender_sunrise, 128 from
+ * 256): centre-only weights gave 0.56 % worst rel_l1 at eps 1.5; centroids + moments 0.08 %.
  *
  * Texels blend the results of the (up to) 4 tiles whose centres surround them with bilinear
- * weights. A cut changes abruptly from one tile to the next, and so would the (small) error: a
- * step in the error at every tile boundary (the seam metric sees it). Blended, the error is
- * continuous across tile boundaries.
- * The measured accuracy against ss_reference is in bench/bench_convolve_accuracy.c's output
- * and the report of issue 3. */
+ * weights: a cut changes abruptly from one tile to the next, and so would the (small) error, a
+ * step at every tile boundary (measured: seam 18.8 at level 1 with 8 x 8 tiles, unblended).
+ * Blended, the error is continuous. The tile size follows alpha / texel angle; on the narrow
+ * levels that is 1 (a cut per texel), which measured fastest there.
+ * Accuracy against ss_reference: bench/bench_convolve_accuracy.c. */
 #include <math.h>
 #include <stdatomic.h>
 #include <stdlib.h>

@@ -1,7 +1,8 @@
 /* The exact reference (NOTES 1.2): LD(n) = sum_j L_j W(n, l_j) Omega_j / sum_j W(n, l_j) Omega_j
- * over every texel j of source level 0 with exact solid angles, no truncation of the tail, plus
- * sub-texel quadrature of the lobe over the texels near its axis where the lobe is narrow
- * against a texel (texel_sum.c). One job per run of up to CHUNK output texels of one row; the
+ * over every texel j of source level 0 with exact solid angles, no truncation of the tail. Each
+ * texel's Int W is W at the texel's solid-angle centroid plus the second-moment term (fourth
+ * order in the texel size, texel_sum.h), and near the axis of a narrow lobe the texel is
+ * subdivided (sub-texel Gauss quadrature). One job per run of up to CHUNK output texels of one row; the
  * source is swept in blocks that stay in cache while every texel of the run uses them. */
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -41,8 +42,8 @@ static void ref_job(void *vctx, int index)
         }
         size_t n = L->n - b < SRC_BLOCK ? L->n - b : SRC_BLOCK;
         for (int x = x0; x < x1; x++)
-            ss_kernel_accumulate(&c->k, L->x + b, L->y + b, L->z + b, L->om + b, L->lr + b, L->lg + b, L->lb + b, n,
-                                 dir[x - x0], acc[x - x0]);
+            ss_kernel_accumulate(&c->k, L->ox + b, L->oy + b, L->oz + b, L->om + b, L->mo + b, L->lr + b, L->lg + b,
+                                 L->lb + b, n, dir[x - x0], acc[x - x0]);
     }
     for (int x = x0; x < x1; x++) {
         double *a = acc[x - x0];

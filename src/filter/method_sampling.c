@@ -31,7 +31,10 @@
  * FIS in the pooled estimator (footprint 1 / q or 1 / (N_b p_b)) blurs bright texels into dark
  * surroundings where the MIS weights of BRDF samples are high. Measured (64 cube, 256 spp,
  * pmndrs_studio / blender_sunrise, mean rel_l1 of levels 1-6): MIS without FIS 0.040 / 0.099,
- * with FIS at 1 / q 0.343 / 0.411; BRDF with FIS 0.116 / 0.142.
+ * with FIS at 1 / q 0.343 / 0.411; BRDF with FIS (bias 0) 0.116 / 0.142. ENV alone is poor for
+ * narrow lobes: almost no env sample lands in the lobe, and the self-normalised ratio is then
+ * dominated by a few tail samples on bright texels (measured rel_l1 0.3-7 on levels 1-6 of a 128
+ * cube at 256 spp); it is there as MIS's second strategy and for wide lobes.
  *
  * Decorrelation across texels (opt->decorrelation, sequence.h): per-texel Owen scrambling
  * (Burley 2020), none (one pattern for every texel: HDRP), Cranley-Patterson shift, XOR
@@ -44,7 +47,9 @@
  * the horizon), then h = normalize(a (m - (m.n) n) + (m.n) n) with m = n + c (Dupuy & Benyoub
  * 2023, spherical caps, with v = n) and l = 2 (n.h) h - n. With v = n every microfacet normal is
  * visible (G1(n) = 1) so that VNDF is D(h) (n.h): the pdf is the same D / 4 (times 1 + a^2 on
- * the cap), which tests/test_sampling.c checks against a histogram of cos(theta_h).
+ * the cap), which tests/test_sampling.c checks against a histogram of cos(theta_h). A shared
+ * world-space c-set still correlates the errors of neighbouring texels: measured seam 3.0-4.3
+ * on level 1 of a 128 cube (vs 1.5-2.5 with Owen scrambling), as NOTES section 3 warns.
  *
  * Output is bit-identical for any thread count: each job computes whole rows of one face and
  * all sums run in sample order. */

@@ -16,49 +16,92 @@
 
 #define SS_TREE_ARRAYS 16
 
-static void normalise_to(const double v[3], const float *fallback[3], size_t j, float *out[3], size_t i)
+/* Mean direction of n weighted unit directions u_a with second moments m_a (a direction set
+ * with |E[l]| = 1 - m/2): returns the normalised centroid and its second moment
+ * m = E|l - o|^2 = 2 (1 - |E[l]|), computed from differences |u_a - u_b|^2 so that m keeps its
+ * relative precision when it is tiny (|E|^2 = S^2 - Q below). */
+static void merge_moments(int n, const double *w, const double (*u)[3], const double *m, double out[3], double *mout,
+                          const float fallback[3])
 {
-    double n = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    for (int a = 0; a < 3; a++)
-        out[a][i] = n > 0 ? (float)(v[a] / n) : fallback[a][j];
+    double W = 0;
+    for (int a = 0; a < n; a++)
+        W += w[a];
+    if (!(W > 0)) {
+        for (int c = 0; c < 3; c++)
+            out[c] = fallback[c];
+        *mout = -1; /* caller decides */
+        return;
+    }
+    double e[3] = {0, 0, 0}, one_minus_s = 0, q = 0;
+    for (int a = 0; a < n; a++) {
+        double g = w[a] / W * (1.0 - 0.5 * m[a]);
+        for (int c = 0; c < 3; c++)
+            e[c] += g * u[a][c];
+        one_minus_s += w[a] / W * 0.5 * m[a];
+        for (int b = 0; b < a; b++) {
+            double gb = w[b] / W * (1.0 - 0.5 * m[b]);
+            double dx = u[a][0] - u[b][0], dy = u[a][1] - u[b][1], dz = u[a][2] - u[b][2];
+            q += g * gb * (dx * dx + dy * dy + dz * dz); /* = 1/2 sum over ordered pairs */
+        }
+    }
+    double sv = 1.0 - one_minus_s, e2 = sv * sv - q, en = sqrt(e2 > 0 ? e2 : 0);
+    double one_minus_e = (one_minus_s * (1.0 + sv) + q) / (1.0 + en);
+    double ne = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    for (int c = 0; c < 3; c++)
+        out[c] = ne > 0 ? e[c] / ne : fallback[c];
+    *mout = 2.0 * one_minus_e;
+}
+
+/* Level 0: the solid-angle centroid and second moment of texel (x, y) of face f by 4 x 4
+ * Gauss-Legendre points in (s, t) with the Jacobian (1 + s^2 + t^2)^(-3/2). */
+static void texel_moments(int f, int x, int y, int w, double o[3], double *m)
+{
+    static const double gx[4] = {0.5 - 0.43056815579702629, 0.5 - 0.16999052179242813, 0.5 + 0.16999052179242813,
+                                 0.5 + 0.43056815579702629};
+    static const double gw[4] = {0.17392742256872693, 0.32607257743127307, 0.32607257743127307, 0.17392742256872693};
+    double wts[16], dirs[16][3], ms[16] = {0};
+    int k = 0;
+    for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 4; i++, k++) {
+            double s = 2.0 * (x + gx[i]) / w - 1.0, t = 2.0 * (y + gx[j]) / w - 1.0, v[3];
+            ss_face_st_to_dir(f, s, t, v);
+            double inv = 1.0 / sqrt(1.0 + s * s + t * t);
+            wts[k] = gw[i] * gw[j] * inv * inv * inv;
+            for (int c = 0; c < 3; c++)
+                dirs[k][c] = v[c] * inv;
+        }
+    float fb[3];
+    ss_texel_dir(f, x, y, w, fb);
+    merge_moments(16, wts, (const double(*)[3])dirs, ms, o, m, fb);
 }
 
 /* Centroids and second moments of node i (face f, texel x, y) from its four children in the
- * finer level C (parallel axis theorem, with chord lengths). */
+ * finer level C: by solid angle (o, mo) and by luminous flux (c, mc). */
 static void centroids(const ss_tree_level *C, ss_tree_level *L, int f, int x, int y, size_t i)
 {
-    double o[3] = {0, 0, 0}, c[3] = {0, 0, 0}, so = 0, sc = 0;
-    size_t ch[4];
-    double wo[4], wc[4];
+    double wo[4], wc[4], uo[4][3], uc[4][3], mo[4], mc[4], o[3], c[3], m;
     for (int k = 0; k < 4; k++) {
         size_t j = ((size_t)f * C->w + 2 * y + (k >> 1)) * C->w + 2 * x + (k & 1);
-        ch[k] = j;
         wo[k] = C->om[j];
         wc[k] = 0.2126 * C->lr[j] + 0.7152 * C->lg[j] + 0.0722 * C->lb[j];
-        so += wo[k];
-        sc += wc[k];
-        o[0] += wo[k] * C->ox[j];
-        o[1] += wo[k] * C->oy[j];
-        o[2] += wo[k] * C->oz[j];
-        c[0] += wc[k] * C->cx[j];
-        c[1] += wc[k] * C->cy[j];
-        c[2] += wc[k] * C->cz[j];
+        uo[k][0] = C->ox[j], uo[k][1] = C->oy[j], uo[k][2] = C->oz[j];
+        uc[k][0] = C->cx[j], uc[k][1] = C->cy[j], uc[k][2] = C->cz[j];
+        mo[k] = C->mo[j];
+        mc[k] = C->mc[j];
     }
-    const float *ctr[3] = {L->x, L->y, L->z};
-    float *oo[3] = {L->ox, L->oy, L->oz}, *cc[3] = {L->cx, L->cy, L->cz};
-    normalise_to(o, ctr, i, oo, i);
-    const float *oc[3] = {L->ox, L->oy, L->oz};
-    normalise_to(c, oc, i, cc, i); /* a black node: its luminance centroid is its centroid */
-    double mo = 0, mc = 0;
-    for (int k = 0; k < 4; k++) {
-        size_t j = ch[k];
-        double dx = C->ox[j] - L->ox[i], dy = C->oy[j] - L->oy[i], dz = C->oz[j] - L->oz[i];
-        mo += wo[k] * (C->mo[j] + dx * dx + dy * dy + dz * dz);
-        dx = C->cx[j] - L->cx[i], dy = C->cy[j] - L->cy[i], dz = C->cz[j] - L->cz[i];
-        mc += wc[k] * (C->mc[j] + dx * dx + dy * dy + dz * dz);
+    float ctr[3] = {L->x[i], L->y[i], L->z[i]};
+    merge_moments(4, wo, (const double(*)[3])uo, mo, o, &m, ctr);
+    L->ox[i] = (float)o[0], L->oy[i] = (float)o[1], L->oz[i] = (float)o[2];
+    L->mo[i] = (float)(m > 0 ? m : 0);
+    float oc[3] = {L->ox[i], L->oy[i], L->oz[i]};
+    merge_moments(4, wc, (const double(*)[3])uc, mc, c, &m, oc);
+    if (m < 0) { /* a black node: its luminance centroid is its centroid */
+        L->cx[i] = L->ox[i], L->cy[i] = L->oy[i], L->cz[i] = L->oz[i];
+        L->mc[i] = L->mo[i];
+    } else {
+        L->cx[i] = (float)c[0], L->cy[i] = (float)c[1], L->cz[i] = (float)c[2];
+        L->mc[i] = (float)m;
     }
-    L->mo[i] = (float)(so > 0 ? mo / so : 0);
-    L->mc[i] = sc > 0 ? (float)(mc / sc) : L->mo[i];
 }
 
 ss_status ss_tree_build(ss_tree *t, const ss_cubemap *src, ss_error *err)
@@ -132,10 +175,12 @@ ss_status ss_tree_build(ss_tree *t, const ss_cubemap *src, ss_error *err)
                     L->lb[i] = (float)(px[2] * om);
                     L->rho[i] = frho;
                     if (p == 0) {
-                        L->ox[i] = L->cx[i] = d[0];
-                        L->oy[i] = L->cy[i] = d[1];
-                        L->oz[i] = L->cz[i] = d[2];
-                        L->mo[i] = L->mc[i] = 0.0f;
+                        double o[3], m;
+                        texel_moments(f, x, y, w, o, &m);
+                        L->ox[i] = L->cx[i] = (float)o[0];
+                        L->oy[i] = L->cy[i] = (float)o[1];
+                        L->oz[i] = L->cz[i] = (float)o[2];
+                        L->mo[i] = L->mc[i] = (float)m;
                     } else {
                         centroids(&t->lv[p - 1], L, f, x, y, i);
                     }
@@ -190,56 +235,92 @@ double ss_kernel_eval(const ss_kernel *k, double e)
 
 #define LANES 8
 #define BLOCK 1024
+#if defined(__GNUC__) && !defined(__clang__)
+#define SS_IVDEP _Pragma("GCC ivdep")
+#else
+#define SS_IVDEP
+#endif
 
-/* The fast kernels in float. Each block is summed in LANES float lanes (so gcc can vectorise
- * without reassociating), then the lanes are added to the double totals in a fixed order. */
+/* W + (m / 4) Lap W for a zonal W(c), c = 1 - e/2: Lap W = (1 - c^2) W_cc - 2 c W_c
+ * = 4 e (1 - e/4) W_ee + 4 c W_e. GGX karis W = c / u^2, u = 1 + k1 e:
+ * W_e = -1/(2 u^2) - 2 k1 c / u^3, W_ee = 2 k1 / u^3 + 6 k1^2 c / u^4. Lambert W = c: Lap W = -2c.
+ * Clamped at 0 (a node straddling the horizon). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline float node_weight_ggx(float k1, float e, float m)
+{
+    float c = 1.0f - 0.5f * e;
+    float iu = 1.0f / (1.0f + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+    float we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
+    float wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
+    float w = c * iu2 + 0.25f * m * (4.0f * e * (1.0f - 0.25f * e) * wee + 4.0f * c * we);
+    w = w > 0.0f ? w : 0.0f;
+    return c > 0.0f ? w : 0.0f;
+}
+
+static inline float node_weight_lambert(float e, float m)
+{
+    float c = 1.0f - 0.5f * e;
+    float w = c * (1.0f - 0.5f * m);
+    return 0.5f * (w + fabsf(w));
+}
+
+/* Loops specialised per kernel, without branches, so gcc vectorises them. */
+#define NODE_WEIGHT(kind, k1, e, m) ((kind) == 1 ? node_weight_ggx(k1, e, m) : node_weight_lambert(e, m))
+
+double ss_kernel_eval_node(const ss_kernel *k, double e, double m)
+{
+    double c = 1.0 - 0.5 * e;
+    if (c <= 0.0)
+        return 0.0;
+    double w, lap;
+    if (k->kind == 1) {
+        double k1 = k->k1, iu = 1.0 / (1.0 + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+        w = c * iu2;
+        double we = -0.5 * iu2 - 2.0 * k1 * c * iu3;
+        double wee = 2.0 * k1 * iu3 + 6.0 * k1 * k1 * c * iu2 * iu2;
+        lap = 4.0 * e * (1.0 - 0.25 * e) * wee + 4.0 * c * we;
+    } else if (k->kind == 2) {
+        w = c;
+        lap = -2.0 * c;
+    } else {
+        return ss_kernel_eval(k, e);
+    }
+    w += 0.25 * m * lap;
+    return w > 0.0 ? w : 0.0;
+}
+
 static void accumulate_fast(int kind, float k1, const float *restrict x, const float *restrict y,
-                            const float *restrict z, const float *restrict om, const float *restrict lr,
-                            const float *restrict lg, const float *restrict lb, size_t n, const float d[3],
-                            double acc[4])
+                            const float *restrict z, const float *restrict om, const float *restrict mo,
+                            const float *restrict lr, const float *restrict lg, const float *restrict lb, size_t n,
+                            const float d[3], double acc[4])
 {
     const float nx = d[0], ny = d[1], nz = d[2];
     for (size_t b = 0; b < n; b += BLOCK) {
         size_t end = b + BLOCK < n ? b + BLOCK : n, i = b;
         float aw[LANES] = {0}, ar[LANES] = {0}, ag[LANES] = {0}, ab[LANES] = {0};
-        if (kind == 1) {
-            for (; i + LANES <= end; i += LANES)
-#pragma GCC ivdep
-                for (int l = 0; l < LANES; l++) {
-                    float dx = nx - x[i + l], dy = ny - y[i + l], dz = nz - z[i + l];
-                    float e = dx * dx + dy * dy + dz * dz;
-                    float c = 1.0f - 0.5f * e;
-                    c = c > 0.0f ? c : 0.0f;
-                    float u = 1.0f + k1 * e;
-                    float w = c / (u * u);
-                    aw[l] += w * om[i + l];
-                    ar[l] += w * lr[i + l];
-                    ag[l] += w * lg[i + l];
-                    ab[l] += w * lb[i + l];
-                }
-        } else {
-            for (; i + LANES <= end; i += LANES)
-#pragma GCC ivdep
-                for (int l = 0; l < LANES; l++) {
-                    float c = nx * x[i + l] + ny * y[i + l] + nz * z[i + l];
-                    float w = c > 0.0f ? c : 0.0f;
-                    aw[l] += w * om[i + l];
-                    ar[l] += w * lr[i + l];
-                    ag[l] += w * lg[i + l];
-                    ab[l] += w * lb[i + l];
-                }
+#define TEXEL_LOOP(WEIGHT)                                                                                   \
+    for (; i + LANES <= end; i += LANES)                                                                     \
+        SS_IVDEP for (int l = 0; l < LANES; l++)                                                             \
+        {                                                                                                    \
+            float dx = nx - x[i + l], dy = ny - y[i + l], dz = nz - z[i + l];                                \
+            float e = dx * dx + dy * dy + dz * dz, m = mo[i + l];                                            \
+            float w = WEIGHT;                                                                                \
+            aw[l] += w * om[i + l];                                                                          \
+            ar[l] += w * lr[i + l];                                                                          \
+            ag[l] += w * lg[i + l];                                                                          \
+            ab[l] += w * lb[i + l];                                                                          \
         }
+        if (kind == 1) {
+            TEXEL_LOOP(node_weight_ggx(k1, e, m))
+        } else {
+            TEXEL_LOOP(node_weight_lambert(e, m))
+        }
+#undef TEXEL_LOOP
         for (; i < end; i++) {
-            float w;
-            if (kind == 1) {
-                float dx = nx - x[i], dy = ny - y[i], dz = nz - z[i];
-                float e = dx * dx + dy * dy + dz * dz;
-                float c = 1.0f - 0.5f * e, u = 1.0f + k1 * e;
-                w = c > 0.0f ? c / (u * u) : 0.0f;
-            } else {
-                float c = nx * x[i] + ny * y[i] + nz * z[i];
-                w = c > 0.0f ? c : 0.0f;
-            }
+            float dx = nx - x[i], dy = ny - y[i], dz = nz - z[i];
+            float w = NODE_WEIGHT(kind, k1, dx * dx + dy * dy + dz * dz, mo[i]);
             aw[0] += w * om[i];
             ar[0] += w * lr[i];
             ag[0] += w * lg[i];
@@ -260,11 +341,11 @@ static void accumulate_fast(int kind, float k1, const float *restrict x, const f
 }
 
 void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, const float *z, const float *om,
-                          const float *lr, const float *lg, const float *lb, size_t n, const float d[3],
-                          double acc[4])
+                          const float *mo, const float *lr, const float *lg, const float *lb, size_t n,
+                          const float d[3], double acc[4])
 {
     if (k->kind != 0) {
-        accumulate_fast(k->kind, k->k1, x, y, z, om, lr, lg, lb, n, d, acc);
+        accumulate_fast(k->kind, k->k1, x, y, z, om, mo, lr, lg, lb, n, d, acc);
         return;
     }
     for (size_t b = 0; b < n; b += BLOCK) {
@@ -285,29 +366,6 @@ void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, co
     }
 }
 
-/* W + (m / 4) Lap W for a zonal W(c), c = 1 - e/2: Lap W = (1 - c^2) W_cc - 2 c W_c
- * = 4 e (1 - e/4) W_ee + 4 c W_e. GGX karis W = c / u^2, u = 1 + k1 e:
- * W_e = -1/(2 u^2) - 2 k1 c / u^3, W_ee = 2 k1 / u^3 + 6 k1^2 c / u^4. Lambert W = c: Lap W = -2c.
- * Clamped at 0 (a node straddling the horizon). */
-static inline float node_weight(int kind, float k1, float e, float m)
-{
-    float c = 1.0f - 0.5f * e;
-    c = c > 0.0f ? c : 0.0f;
-    float w, lap;
-    if (kind == 1) {
-        float iu = 1.0f / (1.0f + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
-        w = c * iu2;
-        float we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
-        float wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
-        lap = 4.0f * e * (1.0f - 0.25f * e) * wee + 4.0f * c * we;
-    } else {
-        w = c;
-        lap = -2.0f * c;
-    }
-    w += 0.25f * m * lap;
-    return c > 0.0f && w > 0.0f ? w : 0.0f;
-}
-
 static void accumulate_nodes_fast(int kind, float k1, const float *const arr[12], size_t n, const float d[3],
                                   double acc[4])
 {
@@ -318,23 +376,33 @@ static void accumulate_nodes_fast(int kind, float k1, const float *const arr[12]
     for (size_t b = 0; b < n; b += BLOCK) {
         size_t end = b + BLOCK < n ? b + BLOCK : n, i = b;
         float aw[LANES] = {0}, ar[LANES] = {0}, ag[LANES] = {0}, ab[LANES] = {0};
-        for (; i + LANES <= end; i += LANES)
-#pragma GCC ivdep
-            for (int l = 0; l < LANES; l++) {
-                float dx = nx - ox[i + l], dy = ny - oy[i + l], dz = nz - oz[i + l];
-                float gx = nx - cx[i + l], gy = ny - cy[i + l], gz = nz - cz[i + l];
-                float w = node_weight(kind, k1, dx * dx + dy * dy + dz * dz, mo[i + l]);
-                float w2 = node_weight(kind, k1, gx * gx + gy * gy + gz * gz, mc[i + l]);
-                aw[l] += w * om[i + l];
-                ar[l] += w2 * lr[i + l];
-                ag[l] += w2 * lg[i + l];
-                ab[l] += w2 * lb[i + l];
-            }
+#define NODE_LOOP(WEIGHT)                                                                                    \
+    for (; i + LANES <= end; i += LANES)                                                                     \
+        SS_IVDEP for (int l = 0; l < LANES; l++)                                                             \
+        {                                                                                                    \
+            float dx = nx - ox[i + l], dy = ny - oy[i + l], dz = nz - oz[i + l];                             \
+            float gx = nx - cx[i + l], gy = ny - cy[i + l], gz = nz - cz[i + l];                             \
+            float e = dx * dx + dy * dy + dz * dz, m = mo[i + l];                                            \
+            float w = WEIGHT;                                                                                \
+            e = gx * gx + gy * gy + gz * gz;                                                                 \
+            m = mc[i + l];                                                                                   \
+            float w2 = WEIGHT;                                                                               \
+            aw[l] += w * om[i + l];                                                                          \
+            ar[l] += w2 * lr[i + l];                                                                         \
+            ag[l] += w2 * lg[i + l];                                                                         \
+            ab[l] += w2 * lb[i + l];                                                                         \
+        }
+        if (kind == 1) {
+            NODE_LOOP(node_weight_ggx(k1, e, m))
+        } else {
+            NODE_LOOP(node_weight_lambert(e, m))
+        }
+#undef NODE_LOOP
         for (; i < end; i++) {
             float dx = nx - ox[i], dy = ny - oy[i], dz = nz - oz[i];
             float gx = nx - cx[i], gy = ny - cy[i], gz = nz - cz[i];
-            float w = node_weight(kind, k1, dx * dx + dy * dy + dz * dz, mo[i]);
-            float w2 = node_weight(kind, k1, gx * gx + gy * gy + gz * gz, mc[i]);
+            float w = NODE_WEIGHT(kind, k1, dx * dx + dy * dy + dz * dz, mo[i]);
+            float w2 = NODE_WEIGHT(kind, k1, gx * gx + gy * gy + gz * gz, mc[i]);
             aw[0] += w * om[i];
             ar[0] += w2 * lr[i];
             ag[0] += w2 * lg[i];
@@ -405,22 +473,42 @@ double ss_texel_integral(const ss_kernel *k, int face, int x, int y, int w, int 
 
 #define SS_SUBTEXEL_MAX 64
 
-static int subdivision(const ss_kernel *k, double q, double omega, double e)
+/* Gauss cells of side h = theta / s on a lobe of local scale (width + psi) leave a relative error
+ * ~ (h / (width + psi))^4 of the texel's share W(psi) / W(0) of the kernel; asking the error
+ * of every texel to stay below q^-4 of the peak's gives
+ *     s = ceil(q theta / (width + psi) (W(psi) / W(0))^(1/4)). */
+static double subdivision_real(const ss_kernel *k, double q, double theta, double e, double w0)
 {
     double psi = 2.0 * asin(fmin(1.0, 0.5 * sqrt(e)));
-    double s = ceil(q * sqrt(omega) / (k->width + psi));
+    double r = w0 > 0 ? ss_kernel_eval(k, e) / w0 : 1.0;
+    return q * theta / (k->width + psi) * sqrt(sqrt(r));
+}
+
+static int subdivision(const ss_kernel *k, double q, double omega, double e, double w0)
+{
+    double s = ceil(subdivision_real(k, q, sqrt(omega), e, w0));
     return s < 1 ? 1 : s > SS_SUBTEXEL_MAX ? SS_SUBTEXEL_MAX : (int)s;
 }
 
 double ss_subtexel_radius(const ss_kernel *k, const ss_tree *t, double q)
 {
+    if (k->lobe != SS_LOBE_GGX)
+        return -1.0; /* Charlie and Lambert have no detail finer than the hemisphere */
     /* The largest level-0 texel is at a face centre. */
     double maxom = 0;
     const ss_tree_level *L = &t->lv[0];
     for (size_t i = 0; i < L->n; i++)
         if (L->om[i] > maxom)
             maxom = L->om[i];
-    return q * sqrt(maxom) - k->width;
+    /* The largest psi at which s > 1, scanning down from the horizon in steps small against
+     * the texel (s decreases with psi). */
+    double theta = sqrt(maxom), w0 = ss_kernel_eval(k, 0.0), step = 0.25 * theta;
+    for (double psi = 0.5 * M_PI; psi > 0; psi -= step) {
+        double sn = sin(0.5 * psi);
+        if (subdivision_real(k, q, theta, 4.0 * sn * sn, w0) > 1.0)
+            return psi + step;
+    }
+    return subdivision_real(k, q, theta, 0.0, w0) > 1.0 ? step : -1.0;
 }
 
 void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double radius, const double d[3],
@@ -428,6 +516,7 @@ void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double 
 {
     if (radius <= 0)
         return;
+    double w0 = ss_kernel_eval(k, 0.0);
     int top = t->levels - 1, wt = t->lv[top].w;
     int stack[4 * SS_MAX_LEVELS + 4][4]; /* level, face, x, y */
     for (int f = 0; f < 6; f++)
@@ -459,11 +548,16 @@ void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double 
                         }
                         continue;
                     }
-                    int s = subdivision(k, q, L->om[i], e);
-                    if (s <= 1)
-                        continue;
+                    /* Inside the region every texel is subdivided (s >= 2), so the region's own
+                     * result converges as s doubles; outside, the second-moment rule holds. */
+                    int s = subdivision(k, q, L->om[i], e, w0);
+                    s = s < 2 ? 2 : s;
+                    /* Replace what the texel sum added for this texel (W at its centroid with the
+                     * second-moment term) by the subdivided integral. */
                     double om = L->om[i];
-                    double dw = ss_texel_integral(k, f, x, y, L->w, s, om, d) - ss_kernel_eval(k, e) * om;
+                    double gx = d[0] - L->ox[i], gy = d[1] - L->oy[i], gz = d[2] - L->oz[i];
+                    double dw = ss_texel_integral(k, f, x, y, L->w, s, om, d) -
+                                ss_kernel_eval_node(k, gx * gx + gy * gy + gz * gz, L->mo[i]) * om;
                     const float *px = ss_cubemap_texel(t->src, 0, f, x, y);
                     acc[0] += dw;
                     acc[1] += dw * px[0];

@@ -21,10 +21,9 @@ typedef struct ss_tree_level {
     float *om;            /* exact solid angle */
     float *lr, *lg, *lb;  /* mean radiance times the solid angle */
     float *rho;           /* angle from the centre to the farthest texel corner */
-    float *ox, *oy, *oz;  /* solid-angle centroid direction (level 0: the centre) */
-    float *cx, *cy, *cz;  /* luminance-weighted centroid direction (level 0: the centre) */
-    float *mo, *mc;       /* second moments |l - o|^2, |l - c|^2 of the node's level-0 texel
-                             centres about o (solid-angle weighted) and c (luminance weighted) */
+    float *ox, *oy, *oz;  /* solid-angle centroid direction of the node's area */
+    float *cx, *cy, *cz;  /* luminous-flux-weighted centroid (level 0: = o) */
+    float *mo, *mc;       /* second moments E|l - o|^2 (by solid angle), E|l - c|^2 (by flux) */
 } ss_tree_level;
 
 typedef struct ss_tree {
@@ -51,12 +50,18 @@ void ss_kernel_init(ss_kernel *k, ss_lobe lobe, ss_weight weight, double alpha);
 /* W for e = |n - l|^2 (c = 1 - e/2), up to the kernel's constant factor; 0 below the horizon. */
 double ss_kernel_eval(const ss_kernel *k, double e);
 
-/* acc[0] += sum_i W_i om_i, acc[1..3] += sum_i W_i (L om)_i over n texels of a level's arrays
- * (or of a gathered SoA with the same layout), for the unit output direction d. Summed in float
- * lanes over fixed blocks and added in double: the result depends only on the inputs. */
+/* W + (m / 4) Lap W: the integral of W over a patch with centroid at e and second moment m,
+ * divided by its solid angle, to second order (spherical Laplacian of the zonal kernel; the
+ * fast kernels only, else plain W). */
+double ss_kernel_eval_node(const ss_kernel *k, double e, double m);
+
+/* acc[0] += sum_i W_i om_i, acc[1..3] += sum_i W_i (L om)_i over n texels of a level's arrays,
+ * W_i evaluated at the centroids (x, y, z) with second moments mo (ss_kernel_eval_node), for the
+ * unit output direction d. Summed in float lanes over fixed blocks and added in double: the
+ * result depends only on the inputs. */
 void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, const float *z, const float *om,
-                          const float *lr, const float *lg, const float *lb, size_t n, const float d[3],
-                          double acc[4]);
+                          const float *mo, const float *lr, const float *lg, const float *lb, size_t n,
+                          const float d[3], double acc[4]);
 
 /* The same for coarse nodes standing for the level-0 texels under them: W at the solid-angle
  * centroid o for the weights and at the luminance centroid c for the radiance, so both are exact
@@ -69,11 +74,12 @@ void ss_kernel_accumulate_nodes(const ss_kernel *k, const float *const a[12], si
 
 /* Sub-texel quadrature: the exact integral of a piecewise-constant source is
  * sum_j L_j Int_{texel j} W, so near the axis of a narrow lobe each level-0 texel j gets an
- * s_j x s_j subdivision, s_j = ceil(q sqrt(Omega_j) / (width + psi_j)) (psi_j: its angle from d).
- * Returns the angular radius beyond which s_j = 1 everywhere (<= 0: no texel is subdivided). */
+ * s_j x s_j subdivision, s_j = ceil(q sqrt(Omega_j) / (width + psi_j) (W(psi_j)/W(0))^(1/4))
+ * (psi_j: its angle from d). Returns the angular radius beyond which s_j = 1 everywhere
+ * (<= 0: no texel is subdivided). */
 double ss_subtexel_radius(const ss_kernel *k, const ss_tree *t, double q);
 
-/* Adds sum_j L_j (Int_j W - W(c_j) Omega_j) and the same for the weights over the level-0 texels
+/* Adds sum_j L_j (Int_j W - W_node(o_j, m_j) Omega_j) and the same for the weights over the level-0 texels
  * within `radius` of d (double precision throughout). */
 void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double radius, const double d[3],
                          double acc[4]);
@@ -83,6 +89,6 @@ void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double 
 double ss_texel_integral(const ss_kernel *k, int face, int x, int y, int w, int s, double omega, const double d[3]);
 
 /* Default sub-texel quality (measured: see tests/test_reference.c). */
-#define SS_SUBTEXEL_Q 8.0
+#define SS_SUBTEXEL_Q 16.0
 
 #endif

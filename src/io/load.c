@@ -326,6 +326,16 @@ ss_status ss_load_environment(const char *path, const ss_load_options *opt, ss_c
         return ss_error_set(err, SS_ERR_LIMIT, "%s: face size %d exceeds the limit %d", path, opt->face_size,
                             lim.max_face_size);
 
+    if (strcmp(path, SS_BUILTIN_SKY) == 0) {
+        st = ss_builtin_sky(opt->face_size > 0 ? opt->face_size : SS_BUILTIN_SKY_SIZE, out, err);
+        if (st == SS_OK && rep) {
+            snprintf(rep->format, sizeof rep->format, "sky");
+            rep->layout = SS_LAYOUT_CUBE;
+            rep->source_width = rep->source_height = out->size;
+        }
+        return st;
+    }
+
     if (strstr(path, "{face}") || opt->layout == SS_LAYOUT_FACES) {
         char paths[6][1024];
         if (!strstr(path, "{face}"))

@@ -1,0 +1,57 @@
+#!/bin/bash
+# splitsum prefilter: outputs, metadata, presets and option order, usage and input errors with
+# no partial output, thread-count independence of the file.
+set -u
+: "${SPLITSUM:?}" "${SS_SHARED_DATA:?}" "${SS_TEST_TMP:?}"
+map="$SS_SHARED_DATA/env/rgbe/pmndrs_studio_512.hdr"
+[ -f "$map" ] || { echo "test_prefilter_cli: skipped: $map absent"; exit 77; }
+dir="$SS_TEST_TMP/prefilter_cli"
+rm -rf "$dir"; mkdir -p "$dir"
+fail=0
+check() { if ! eval "$1"; then echo "FAIL: $2"; fail=1; fi; }
+
+out=$("$SPLITSUM" prefilter "$map" -o "$dir/a.ktx2" --size 32 --method brdf --samples 32 --threads 1); rc=$?
+check "[ $rc -eq 0 ]" "brdf prefilter exits 0 (got $rc)"
+check "[ -s '$dir/a.ktx2' ]" "output written"
+check "printf '%s' \"\$out\" | grep -q '6 levels of 32'" "summary names 6 levels of 32: $out"
+info=$("$SPLITSUM" info "$dir/a.ktx2" 2>&1)
+check "printf '%s' \"\$info\" | grep -q '\"mapping\": \"linear\"'" "splitsum.levels metadata (linear) present"
+
+# same file for 2 threads
+"$SPLITSUM" prefilter "$map" -o "$dir/b.ktx2" --size 32 --method brdf --samples 32 --threads 2 --quiet
+check "cmp -s '$dir/a.ktx2' '$dir/b.ktx2'" "threads 1 and 2 write identical files"
+
+# the preset applies first, whatever its position; later options refine it
+q=$("$SPLITSUM" prefilter "$map" -o "$dir/h.ktx2" --size 64 --samples 16 --preset hdrp --quiet); rc=$?
+check "[ $rc -eq 0 ]" "hdrp preset exits 0 (got $rc)"
+check "[ -z \"\$q\" ]" "--quiet prints nothing"
+info=$("$SPLITSUM" info "$dir/h.ktx2" 2>&1)
+check "printf '%s' \"\$info\" | grep -q '\"mapping\": \"hdrp\"'" "hdrp mapping in metadata"
+check "printf '%s' \"\$info\" | grep -Eq 'levels: +7'" "hdrp preset writes 7 levels"
+
+for opt in "--lobe charlie --method mis --samples 16" "--lobe lambert --method env --samples 16" \
+           "--sequence fibonacci --decorrelation rotation --frame pixar-signed --method brdf --samples 8" \
+           "--frame none --method brdf --samples 8 --lod-bias 1" "--mapping filament --levels 3"; do
+    "$SPLITSUM" prefilter "$map" -o "$dir/o.ktx2" --size 16 --quiet $opt; rc=$?
+    check "[ $rc -eq 0 ]" "prefilter $opt exits 0 (got $rc)"
+done
+
+# errors: usage 2, input/runtime 1, never a partial or replaced output
+echo keep > "$dir/keep.ktx2"
+"$SPLITSUM" prefilter "$map" -o "$dir/keep.ktx2" --frame bogus 2>/dev/null; rc=$?
+check "[ $rc -eq 2 ]" "bad --frame is a usage error (got $rc)"
+"$SPLITSUM" prefilter "$map" -o "$dir/keep.ktx2" --bogus 2>/dev/null; rc=$?
+check "[ $rc -eq 2 ]" "unknown option is a usage error (got $rc)"
+"$SPLITSUM" prefilter "$map" -o "$dir/keep.ktx2" --samples 0 2>/dev/null; rc=$?
+check "[ $rc -eq 2 ]" "--samples 0 is a usage error (got $rc)"
+"$SPLITSUM" prefilter "$map" -o "$dir/keep.ktx2" --size 4096 2>/dev/null; rc=$?
+check "[ $rc -ne 0 ]" "an output larger than the source fails (got $rc)"
+"$SPLITSUM" prefilter "$dir/missing.hdr" -o "$dir/keep.ktx2" 2>/dev/null; rc=$?
+check "[ $rc -eq 1 ]" "a missing input fails with 1 (got $rc)"
+"$SPLITSUM" prefilter "$map" 2>/dev/null; rc=$?
+check "[ $rc -eq 2 ]" "no output is a usage error (got $rc)"
+check "[ \"\$(cat '$dir/keep.ktx2')\" = keep ]" "failed runs leave an existing output untouched"
+check "[ -z \"\$(ls '$dir' | grep tmp)\" ]" "no temporary files left behind"
+
+[ $fail -eq 0 ] && echo "test_prefilter_cli: ok"
+exit $fail
