@@ -115,7 +115,7 @@ int main(int argc, char **argv)
     double t1 = now();
     printf("convolve: %d from %d, %d threads, tolerance %g: %.3f s\n", opt.size, src.size, opt.threads,
            opt.tolerance, t1 - t0);
-    printf("level width  rel_l1    energy    energy_ref  seam   edge   edge_ref\n");
+    printf("level width  rel_l1    energy    energy_ref  seam   edge   edge_ref  seam at (face axis index)\n");
     double worst = 0, worst_e = 0;
     for (int k = 0; k < out.levels; k++) {
         ss_level_metrics m;
@@ -123,8 +123,11 @@ int main(int argc, char **argv)
             fprintf(stderr, "%s\n", err.message);
             return 1;
         }
-        printf("%5d %5d  %.5f  %.6f  %.6f   %5.2f  %5.2f  %5.2f\n", k, m.width, m.rel_l1, m.energy, m.energy_ref,
+        printf("%5d %5d  %.5f  %.6f  %.6f   %5.2f  %5.2f  %5.2f", k, m.width, m.rel_l1, m.energy, m.energy_ref,
                m.seam.score, m.edge.score, m.edge_ref.score);
+        if (m.width >= SS_SEAM_MIN_WIDTH)
+            printf("  %d %s %d", m.seam.face, m.seam.axis == SS_SEAM_COLUMNS ? "col" : "row", m.seam.index);
+        printf("\n");
         if (k > 0 && m.rel_l1 > worst)
             worst = m.rel_l1;
         if (k > 0 && fabs(m.energy / m.energy_ref - 1) > worst_e)

@@ -2,6 +2,8 @@
  * this file-scope state is the process's signal disposition, not library state. */
 #include "signals.h"
 
+#include "args.h"
+
 #include <pthread.h>
 #include <signal.h>
 #include <string.h>
@@ -29,7 +31,9 @@ static void on_signal(int sig)
     memset(&dfl, 0, sizeof dfl);
     dfl.sa_handler = SIG_DFL;
     sigemptyset(&dfl.sa_mask);
-    sigaction(SIGINT, &dfl, NULL);
+    struct sigaction cur;
+    if (sigaction(SIGINT, NULL, &cur) == 0 && cur.sa_handler != SIG_IGN)
+        sigaction(SIGINT, &dfl, NULL);
     sigaction(SIGTERM, &dfl, NULL);
 }
 
@@ -44,7 +48,14 @@ int cli_signals_install(void)
     sigaddset(&sa.sa_mask, SIGINT);
     sigaddset(&sa.sa_mask, SIGTERM);
     sa.sa_flags = SA_RESTART; /* an interrupted read or write resumes instead of failing */
-    if (sigaction(SIGINT, &sa, NULL) != 0 || sigaction(SIGTERM, &sa, NULL) != 0)
+    /* A shell without job control starts background jobs with SIGINT ignored, so Ctrl-C
+     * reaches only the foreground; keep that disposition. */
+    struct sigaction old;
+    if (sigaction(SIGINT, NULL, &old) != 0)
+        return -1;
+    if (old.sa_handler != SIG_IGN && sigaction(SIGINT, &sa, NULL) != 0)
+        return -1;
+    if (sigaction(SIGTERM, &sa, NULL) != 0)
         return -1;
     return 0;
 }
@@ -82,4 +93,17 @@ void cli_signals_unblock(void)
         return;
     blocked = 0;
     pthread_sigmask(SIG_SETMASK, &saved_mask, NULL);
+}
+
+int cli_exit_interrupted(void)
+{
+    cli_error("interrupted by %s", cancel_signal == SIGTERM ? "SIGTERM" : "SIGINT");
+    return cli_interrupt_status();
+}
+
+int cli_fail_or_interrupted(const ss_error *err)
+{
+    if (cancel_flag || err->code == SS_ERR_INTERRUPTED)
+        return cli_exit_interrupted();
+    return cli_fail(err);
 }

@@ -12,10 +12,14 @@
  * cli_signals_unblock() the command checks cli_interrupted() and exits with
  * cli_interrupt_status().
  *
- * Call these from the main thread only, while no worker threads run (ss_parallel_for joins
- * its workers before returning, so between library calls there are none). */
+ * A SIGINT that was ignored when the process started (a background job of a shell without job
+ * control) stays ignored. Call these from the main thread only, while no worker threads run
+ * (ss_parallel_for joins its workers before returning, so between library calls there are
+ * none). */
 #ifndef SS_CLI_SIGNALS_H
 #define SS_CLI_SIGNALS_H
+
+#include "splitsum/error.h"
 
 /* Exit status of a command stopped by SIGINT (shell convention 128 + signal number). */
 enum { CLI_INTERRUPTED = 130 };
@@ -32,6 +36,13 @@ int cli_interrupted(void);
 
 /* 128 + the signal that arrived (130 for SIGINT, 143 for SIGTERM), CLI_INTERRUPTED if none. */
 int cli_interrupt_status(void);
+
+/* Prints "splitsum: interrupted by SIGINT" (or SIGTERM) and returns cli_interrupt_status(). */
+int cli_exit_interrupted(void);
+
+/* After a failed library call: cli_exit_interrupted() when the failure is SS_ERR_INTERRUPTED
+ * or a signal arrived, else cli_fail(err). */
+int cli_fail_or_interrupted(const ss_error *err);
 
 /* Holds SIGINT / SIGTERM (pending signals wait) until cli_signals_unblock(). Not nested. */
 void cli_signals_block(void);

@@ -103,10 +103,23 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (size < 1 || size > 4096)
         return 0;
     static char storage[MAX_ARGS][MAX_ARG_LEN];
-    char *argv[MAX_ARGS + 2];
+    char *argv[MAX_ARGS + 8];
     int argc = 0;
     argv[argc++] = "splitsum";
-    argv[argc++] = (char *)commands[data[0] % (sizeof commands / sizeof commands[0])];
+    const char *cmd = commands[data[0] % (sizeof commands / sizeof commands[0])];
+    argv[argc++] = (char *)cmd;
+    /* The defaults of lut (128 x 128) and bake (256 faces, a 128 table) take seconds under
+     * ASan; smaller sizes come first so one input costs milliseconds (a later --size from the
+     * input still wins, clamped to 16). */
+    if (strcmp(cmd, "lut") == 0) {
+        argv[argc++] = "--size";
+        argv[argc++] = "8";
+    } else if (strcmp(cmd, "bake") == 0) {
+        argv[argc++] = "--size";
+        argv[argc++] = "4";
+        argv[argc++] = "--lut-size";
+        argv[argc++] = "8";
+    }
     size_t pos = 1;
     int slot = 0;
     while (pos < size && slot < MAX_ARGS - 2) {

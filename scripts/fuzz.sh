@@ -16,7 +16,7 @@ targets=${FUZZ_TARGETS:-"fuzz_read_hdr fuzz_read_exr fuzz_read_png fuzz_read_ktx
 CC=clang cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPLITSUM_FUZZ=ON -DSPLITSUM_TESTS=OFF -DSPLITSUM_WERROR=OFF \
   -DSPLITSUM_BENCH=OFF >/dev/null
 # Warnings are the gcc build's business (-Werror there); here only errors matter.
-cmake --build "$build" -j "${FUZZ_JOBS:-2}" >/dev/null 2>"$build.buildlog" || { cat "$build.buildlog"; exit 1; }
+cmake --build "$build" -j "${FUZZ_JOBS:-2}" >/dev/null 2>"$build/build.log" || { cat "$build/build.log"; exit 1; }
 
 seeds="$build/seeds"
 rm -rf "$seeds"

@@ -122,7 +122,14 @@ static void attack(const char *name, const void *data, size_t n, const char *ext
         {"info", NULL}, {"convert", "ktx2"}, {"preview", "png"}, {"prefilter", "ktx2"},
         {"reference", "ktx2"}, {"compare", NULL}, {"sh", "json"}, {"bake", ""},
     };
-    for (size_t c = 0; c < sizeof cmds / sizeof cmds[0]; c++) {
+    /* Under valgrind (SS_VALGRIND=1, make test-valgrind) each CLI run costs about a second:
+     * every file still goes through `info`, and the other commands take turns file by file,
+     * so each command meets every eighth file. */
+    const int rotate = getenv("SS_VALGRIND") != NULL;
+    size_t ncmds = sizeof cmds / sizeof cmds[0];
+    for (size_t c = 0; c < ncmds; c++) {
+        if (rotate && c != 0 && c != 1 + (size_t)ncases % (ncmds - 1))
+            continue;
         char *argv[16];
         int a = 0;
         argv[a++] = (char *)cli;
@@ -305,6 +312,7 @@ int main(void)
         attack(magics[i].nm, buf, sizeof buf, magics[i].ext);
     }
     attack("empty", "", 0, "hdr");
-    printf("hostile inputs: %d files, each run through 8 commands\n", ncases);
+    printf("hostile inputs: %d files, each run through %s\n", ncases,
+           getenv("SS_VALGRIND") ? "info and one other command in turn (SS_VALGRIND)" : "8 commands");
     return test_finish("test_hostile");
 }

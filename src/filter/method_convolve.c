@@ -122,7 +122,7 @@ typedef struct cut {
     float *mem;
 } cut;
 
-static int cut_push(cut *ct, const ss_tree_level *L, size_t i)
+static int cut_push(cut *ct, const ss_tree_level *L, size_t i, float share)
 {
     if (ct->n == ct->cap) {
         size_t cap = ct->cap ? 2 * ct->cap : 4096;
@@ -143,6 +143,11 @@ static int cut_push(cut *ct, const ss_tree_level *L, size_t i)
     const float *src[12] = {L->ox, L->oy, L->oz, L->om, L->mo, L->cx, L->cy, L->cz, L->mc, L->lr, L->lg, L->lb};
     for (int a = 0; a < 12; a++)
         ct->a[a][ct->n] = src[a][i];
+    /* A node taken in part (see build_cut) counts with its share of solid angle and flux. */
+    ct->a[3][ct->n] *= share;
+    ct->a[9][ct->n] *= share;
+    ct->a[10][ct->n] *= share;
+    ct->a[11][ct->n] *= share;
     ct->n++;
     return 1;
 }
@@ -153,17 +158,18 @@ static double angle_between(const double m[3], const ss_tree_level *L, size_t i)
     return 2.0 * asin(fmin(1.0, 0.5 * sqrt(ex * ex + ey * ey + ez * ez)));
 }
 
-static int accept_node(const conv_ctx *c, const ss_tree_level *L, size_t i, double rho, double lo, double hi)
+/* How far node i is from acceptable: <= 1 passes one of the two tests. */
+static double node_ratio(const conv_ctx *c, const ss_tree_level *L, size_t i, double rho, double lo, double hi)
 {
     double v = 2.0 * rho, yb = c->ybar;
     double y = (0.2126 * L->lr[i] + 0.7152 * L->lg[i] + 0.0722 * L->lb[i]) / L->om[i];
     /* A node much brighter than the mean (a sun) carries much of LD alone: its error does not
      * average out with others, so its relative bound shrinks with its brightness. */
     double tight = yb > 0 && y > BRIGHT * yb ? BRIGHT * yb / y : 1.0;
-    if (v * range_max(c->grel, lo, hi) <= c->eps * tight)
-        return 1;
+    double r1 = v * range_max(c->grel, lo, hi) / (c->eps * tight);
     double fl = yb > 0 ? c->floor_w * yb / (y + yb) : c->floor_w;
-    return v * range_max(c->gabs, lo, hi) <= c->eps * fl;
+    double r2 = fl > 0 ? v * range_max(c->gabs, lo, hi) / (c->eps * fl) : INFINITY;
+    return r1 < r2 ? r1 : r2;
 }
 
 /* The cut of the tree for a footprint with centre m and radius tau. 0 on allocation failure. */
@@ -173,6 +179,7 @@ static int build_cut(const conv_ctx *c, const double m[3], double tau, cut *ct)
     int top = t->levels - 1, wt = t->lv[top].w;
     double force = c->radius > 0 ? c->radius : -1.0;
     int stack[4 * SS_MAX_LEVELS + 4][3]; /* level, x, y */
+    float share[4 * SS_MAX_LEVELS + 4];  /* the part of the node still to be accounted for */
     ct->n = 0;
     for (int f = 0; f < 6; f++)
         for (int ty = 0; ty < wt; ty++)
@@ -181,24 +188,45 @@ static int build_cut(const conv_ctx *c, const double m[3], double tau, cut *ct)
                 stack[0][0] = top;
                 stack[0][1] = tx;
                 stack[0][2] = ty;
+                share[0] = 1.0f;
                 while (sp > 0) {
                     sp--;
                     int p = stack[sp][0], x = stack[sp][1], y = stack[sp][2];
+                    float sh = share[sp];
                     const ss_tree_level *L = &t->lv[p];
                     size_t i = ((size_t)f * L->w + y) * L->w + x;
                     double d = angle_between(m, L, i), rho = L->rho[i];
                     double lo = d - tau - rho, hi = d + tau + rho;
                     if (lo >= HALF_PI)
                         continue; /* below every texel's horizon */
-                    if (p == 0 || (lo > force + rho && accept_node(c, L, i, rho, lo, hi))) {
-                        if (!cut_push(ct, L, i))
-                            return 0;
-                        continue;
+                    /* A soft cut: a node whose ratio r lies in (1/2, 1) is taken with weight
+                     * 2 (1 - r) and its children with the rest, so the cut, and with it the
+                     * error, changes continuously from one output texel to the next (a hard
+                     * threshold makes coherent steps along rows and columns: seams). */
+                    double keep = 0.0;
+                    if (p == 0)
+                        keep = 1.0;
+                    else if (lo > force + rho) {
+                        double r = node_ratio(c, L, i, rho, lo, hi);
+                        keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
+                        /* The level-0 region of the sub-texel correction fades in as well. */
+                        if (force > 0) {
+                            double fade = (lo / (force + rho) - 1.0) * 2.0;
+                            keep *= fade >= 1.0 ? 1.0 : fade;
+                        }
                     }
+                    if (keep > 0) {
+                        if (!cut_push(ct, L, i, (float)(sh * keep)))
+                            return 0;
+                        if (keep >= 1.0)
+                            continue;
+                    }
+                    float rest = (float)(sh * (1.0 - keep));
                     for (int ch = 3; ch >= 0; ch--) {
                         stack[sp][0] = p - 1;
                         stack[sp][1] = 2 * x + (ch & 1);
                         stack[sp][2] = 2 * y + (ch >> 1);
+                        share[sp] = rest;
                         sp++;
                     }
                 }

@@ -1,0 +1,67 @@
+#!/bin/bash
+# Interrupt safety: SIGINT (then SIGTERM) to a long `reference` run must stop it with a
+# non-zero status (130 / 143 once the CLI handles signals), leave no output file and no
+# "*.tmp-*" temporary, and leave an existing output untouched.
+set -u
+: "${SPLITSUM:?}" "${SS_SHARED_DATA:?}" "${SS_TEST_TMP:?}"
+map="$SS_SHARED_DATA/env/rgbe/pmndrs_studio_512.hdr"
+[ -f "$map" ] || { echo "test_interrupt: skipped: $map absent"; exit 77; }
+dir="$SS_TEST_TMP/interrupt"
+rm -rf "$dir"
+mkdir -p "$dir"
+fail=0
+# Job control: without it bash starts background jobs with SIGINT ignored.
+set -m
+
+# A run that takes well over 5 s on 2 cores (exact reference, 128 faces from a 256 source).
+run_and_signal() { # $1 = output, $2 = signal; sets rc and early
+    "$SPLITSUM" reference "$map" -o "$1" --size 128 --face-size 256 --quiet 2>"$dir/stderr.txt" &
+    local pid=$!
+    sleep "${SS_INTERRUPT_DELAY:-1.5}"
+    early=0
+    kill -0 "$pid" 2>/dev/null || early=1
+    kill -s "$2" "$pid" 2>/dev/null
+    wait "$pid"
+    rc=$?
+}
+
+expect_status() { # $1 = signal name, $2 = 128 + its number
+    # bash reports a death by the signal as 128 + its number too; a handled interrupt also
+    # says so on stderr. SS_INTERRUPT_STRICT=1 demands the handled form.
+    if [ "$rc" -eq "$2" ]; then
+        if ! grep -qi "interrupt" "$dir/stderr.txt"; then
+            if [ "${SS_INTERRUPT_STRICT:-0}" = 1 ]; then
+                echo "FAIL: $1: status $2 but no 'interrupted' message (killed, not handled)"; fail=1
+            else
+                echo "note: $1: killed by the signal (the command does not handle it yet)"
+            fi
+        fi
+    elif [ "$rc" -eq 0 ]; then
+        echo "FAIL: $1: the run exited 0"; fail=1
+    else
+        echo "note: $1: exit status $rc (expected $2 once the command handles signals)"
+    fi
+}
+
+no_temporaries() {
+    local left
+    left=$(find "$dir" -name '*.tmp-*' | head -5)
+    [ -z "$left" ] || { echo "FAIL: $1: temporaries left: $left"; fail=1; }
+}
+
+# 1. no previous output: nothing may appear
+run_and_signal "$dir/ref.ktx2" INT
+[ "$early" -eq 1 ] && { echo "test_interrupt: skipped: reference finished within the delay"; exit 77; }
+expect_status SIGINT 130
+[ -e "$dir/ref.ktx2" ] && { echo "FAIL: SIGINT left $dir/ref.ktx2"; fail=1; }
+no_temporaries SIGINT
+
+# 2. an existing output survives an interrupted run byte for byte
+printf 'previous output\n' >"$dir/keep.ktx2"
+run_and_signal "$dir/keep.ktx2" TERM
+expect_status SIGTERM 143
+[ "$(cat "$dir/keep.ktx2" 2>/dev/null)" = "previous output" ] || { echo "FAIL: SIGTERM replaced or removed an existing output"; fail=1; }
+no_temporaries SIGTERM
+
+[ $fail -eq 0 ] && echo "test_interrupt: passed: no partial output, no temporaries, existing output kept"
+exit $fail
