@@ -40,6 +40,10 @@
 #define GLOG 11              /* levels of the sparse tables: 2^(GLOG-1) >= GBINS */
 #define SS_CONVOLVE_EPS 2.0  /* default of opt->tolerance, chosen by measurement */
 #define SS_CONVOLVE_KAPPA 0.05
+/* Charlie's weight vanishes on the axis and peaks off it, so the variation tables bound it
+ * less tightly: a smaller tolerance keeps its energy within 0.5 % (measured on pmndrs_studio,
+ * tests/test_lobes.c: worst energy error 0.77 % at scale 1, 0.13 % at 0.25). */
+#define SS_CONVOLVE_CHARLIE_EPS_SCALE 0.25
 #define BRIGHT 4.0
 
 typedef struct conv_ctx {
@@ -410,6 +414,8 @@ ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err)
     c->q = SS_SUBTEXEL_Q;
     c->radius = ss_subtexel_radius(&c->k, &tree, c->q);
     c->eps = run->opt->tolerance > 0 ? run->opt->tolerance : SS_CONVOLVE_EPS;
+    if (run->opt->lobe == SS_LOBE_CHARLIE && !(run->opt->tolerance > 0))
+        c->eps *= SS_CONVOLVE_CHARLIE_EPS_SCALE;
     const ss_tree_level *top = &tree.lv[tree.levels - 1];
     double ysum = 0, osum = 0;
     for (size_t i = 0; i < top->n; i++) {
