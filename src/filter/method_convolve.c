@@ -38,12 +38,15 @@
 #define TILE 8
 #define GBINS 1024
 #define GLOG 11              /* levels of the sparse tables: 2^(GLOG-1) >= GBINS */
-#define SS_CONVOLVE_EPS 2.0  /* default of opt->tolerance, chosen by measurement */
+/* Default of opt->tolerance, chosen by measurement (bench/bench_convolve_accuracy, 128 from 256,
+ * blender_studio): 2.0 gives rel_l1 <= 0.09 % but a level-2 seam score of 3.73; 1.5 gives 2.87
+ * for 17 % more time; 1.0 gives 3.10 for 32 % more. */
+#define SS_CONVOLVE_EPS 1.5
 #define SS_CONVOLVE_KAPPA 0.05
 /* Charlie's weight vanishes on the axis and peaks off it, so the variation tables bound it
  * less tightly: a smaller tolerance keeps its energy within 0.5 % (measured on pmndrs_studio,
- * tests/test_lobes.c: worst energy error 0.77 % at scale 1, 0.13 % at 0.25). */
-#define SS_CONVOLVE_CHARLIE_EPS_SCALE 0.25
+ * tests/test_lobes.c: worst energy error 0.77 % at tolerance 2, 0.13 % at 0.5). */
+#define SS_CONVOLVE_CHARLIE_EPS_SCALE (0.5 / SS_CONVOLVE_EPS) /* an absolute 0.5 */
 #define BRIGHT 4.0
 
 typedef struct conv_ctx {
