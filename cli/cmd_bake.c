@@ -11,6 +11,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "signals.h"
 #include "splitsum/io.h"
 #include "splitsum/lut.h"
 #include "splitsum/prefilter.h"
@@ -186,7 +187,9 @@ static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o,
     so.format = SS_FILE_KTX2;
     so.kv = &kv;
     so.kv_count = 1;
+    cli_signals_block(); /* the temporary + rename completes before a signal is acted on */
     st = ss_save_cubemap(path, &out, &so, err);
+    cli_signals_unblock();
     if (st == SS_OK && keep)
         *keep = out;
     else
@@ -348,6 +351,8 @@ int cmd_bake(int argc, char **argv)
     ss_prefilter_options po;
     ss_prefilter_options_default(&po);
     po.threads = threads;
+    cli_signals_install();
+    po.cancel = cli_cancel_flag();
     po.progress = progress_cb;
     po.progress_user = &pg;
     if (st == SS_OK) {
@@ -378,7 +383,10 @@ int cmd_bake(int argc, char **argv)
             ss_cubemap_free(&small);
         }
     }
-    /* 5. SH irradiance (L2, auto window) from the full source */
+    /* 5. SH irradiance (L2, auto window) from the full source. Steps 5-8 do not poll the flag;
+     * a signal stops the bake between them, and the manifest is written only at the end. */
+    if (st == SS_OK && cli_interrupted())
+        st = ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", dir);
     if (st == SS_OK) {
         progress_phase(&pg, 4, "sh");
         st = ss_sh_project(&src, 0, 3, threads, NULL, &sh, &err);
@@ -398,6 +406,8 @@ int cmd_bake(int argc, char **argv)
     lo.layout = SS_LUT_MULTISCATTER;
     lo.channels = SS_LUT_GGX | SS_LUT_CHARLIE;
     lo.threads = threads;
+    if (st == SS_OK && cli_interrupted())
+        st = ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", dir);
     if (st == SS_OK) {
         progress_phase(&pg, 5, "dfg");
         st = ss_lut_compute(&lo, &lut, &err);
@@ -430,18 +440,24 @@ int cmd_bake(int argc, char **argv)
         if (st == SS_OK && join(path, sizeof path, dir, "preview_source.png"))
             st = ss_save_preview(path, &src, &pv, &err);
     }
-    /* 8. manifest */
+    /* 8. manifest, with signals held so it is never half-written */
+    cli_signals_block();
+    if (st == SS_OK && cli_interrupted())
+        st = ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", dir);
     if (st == SS_OK) {
         progress_phase(&pg, 7, "manifest");
         st = write_manifest(dir, in ? in : "built-in sky", src.size, cubes, 3, &lo, &shm, 3, &err);
     }
+    cli_signals_unblock();
     ss_cubemap_free(&ggx);
     ss_cubemap_free(&src);
     if (st != SS_OK) {
         if (!quiet && pg.tty)
             fputc('\n', stderr);
-        return cli_fail(&err);
+        return cli_fail_or_interrupted(&err);
     }
+    if (cli_interrupted())
+        return cli_exit_interrupted();
     progress_end(&pg);
     return CLI_OK;
 }

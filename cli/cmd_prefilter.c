@@ -6,6 +6,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "signals.h"
 #include "splitsum/io.h"
 #include "splitsum/prefilter.h"
 
@@ -204,6 +205,9 @@ int cmd_prefilter(int argc, char **argv)
     double t0 = seconds_now();
     ss_cubemap src, res;
     ss_load_report rep;
+    /* From here a SIGINT / SIGTERM cancels (polled by ss_prefilter) instead of killing. */
+    cli_signals_install();
+    po.cancel = cli_cancel_flag();
     if (ss_load_environment(in, &lo, &src, &rep, &err) != SS_OK)
         return cli_fail(&err);
     double t1 = seconds_now();
@@ -211,7 +215,7 @@ int cmd_prefilter(int argc, char **argv)
     ss_status st = ss_prefilter(&src, &po, &res, &err);
     ss_cubemap_free(&src);
     if (st != SS_OK)
-        return cli_fail(&err);
+        return cli_fail_or_interrupted(&err);
     double t2 = seconds_now();
 
     char json[4096];
@@ -223,10 +227,14 @@ int cmd_prefilter(int argc, char **argv)
     ss_kv kv = {"splitsum.levels", json};
     so.kv = &kv;
     so.kv_count = 1;
-    st = ss_save_cubemap(out, &res, &so, &err);
-    if (st != SS_OK) {
+    /* Signals wait while the temporary is written and renamed: never a partial file. */
+    cli_signals_block();
+    st = cli_interrupted() ? ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", out)
+                           : ss_save_cubemap(out, &res, &so, &err);
+    cli_signals_unblock();
+    if (st != SS_OK || cli_interrupted()) {
         ss_cubemap_free(&res);
-        return cli_fail(&err);
+        return st != SS_OK ? cli_fail_or_interrupted(&err) : cli_exit_interrupted();
     }
     if (!quiet)
         printf("prefilter: %s -> %s: %d levels of %d (source face %d, %s), %s lobe, %s method; "

@@ -6,6 +6,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "signals.h"
 #include "splitsum/io.h"
 #include "splitsum/prefilter.h"
 
@@ -166,6 +167,9 @@ int cmd_reference(int argc, char **argv)
     ss_cubemap src, ref;
     ss_load_report rep;
     memset(&rep, 0, sizeof rep);
+    /* From here a SIGINT / SIGTERM cancels (polled by ss_reference) instead of killing. */
+    cli_signals_install();
+    opt.cancel = cli_cancel_flag();
     if (ss_load_environment(in, &lo, &src, &rep, &err) != SS_OK)
         return cli_fail(&err);
     long long bad = rep.negative + rep.nan + rep.inf;
@@ -189,7 +193,7 @@ int cmd_reference(int argc, char **argv)
     ss_status st = ss_reference(&src, &opt, &ref, &err);
     ss_cubemap_free(&src);
     if (st != SS_OK)
-        return cli_fail(&err);
+        return cli_fail_or_interrupted(&err);
 
     char json[2048];
     if (ss_levels_json(&opt, ref.levels, json, sizeof json) < 0) {
@@ -201,10 +205,16 @@ int cmd_reference(int argc, char **argv)
     so.kv = kv;
     so.kv_count = 1;
     so.format = fmt;
-    st = ss_save_cubemap(out, &ref, &so, &err);
+    /* Signals wait while the temporary is written and renamed: never a partial file. */
+    cli_signals_block();
+    st = cli_interrupted() ? ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", out)
+                           : ss_save_cubemap(out, &ref, &so, &err);
+    cli_signals_unblock();
     ss_cubemap_free(&ref);
     if (st != SS_OK)
-        return cli_fail(&err);
+        return cli_fail_or_interrupted(&err);
+    if (cli_interrupted())
+        return cli_exit_interrupted();
     if (!quiet)
         fprintf(stderr, "reference: wrote %s\n", out);
     return CLI_OK;

@@ -1,7 +1,7 @@
 #!/bin/bash
-# Interrupt safety: SIGINT (then SIGTERM) to a long `reference` run must stop it with a
-# non-zero status (130 / 143 once the CLI handles signals), leave no output file and no
-# "*.tmp-*" temporary, and leave an existing output untouched.
+# Interrupt safety: SIGINT (then SIGTERM) to a long `reference` run must stop it with status
+# 130 (143) and "interrupted" on stderr, leave no output file and no "*.tmp-*" temporary, and
+# leave an existing output untouched; an interrupted `bake` writes no manifest.
 set -u
 : "${SPLITSUM:?}" "${SS_SHARED_DATA:?}" "${SS_TEST_TMP:?}"
 map="$SS_SHARED_DATA/env/rgbe/pmndrs_studio_512.hdr"
@@ -13,11 +13,18 @@ fail=0
 # Job control: without it bash starts background jobs with SIGINT ignored.
 set -m
 
+# valgrind needs a few seconds before the CLI's main() runs and installs its handlers.
+delay=${SS_INTERRUPT_DELAY:-1.5}
+[ -n "${SS_VALGRIND:-}" ] && delay=${SS_INTERRUPT_DELAY:-6}
 # A run that takes well over 5 s on 2 cores (exact reference, 128 faces from a 256 source).
-run_and_signal() { # $1 = output, $2 = signal; sets rc and early
-    "$SPLITSUM" reference "$map" -o "$1" --size 128 --face-size 256 --quiet 2>"$dir/stderr.txt" &
+run_and_signal() { # $1 = output, $2 = signal, $3 = command (default reference); sets rc, early
+    if [ "${3:-reference}" = bake ]; then
+        "$SPLITSUM" bake "$map" -o "$1" --size 128 --quiet 2>"$dir/stderr.txt" &
+    else
+        "$SPLITSUM" reference "$map" -o "$1" --size 128 --face-size 256 --quiet 2>"$dir/stderr.txt" &
+    fi
     local pid=$!
-    sleep "${SS_INTERRUPT_DELAY:-1.5}"
+    sleep "$delay"
     early=0
     kill -0 "$pid" 2>/dev/null || early=1
     kill -s "$2" "$pid" 2>/dev/null
@@ -27,10 +34,10 @@ run_and_signal() { # $1 = output, $2 = signal; sets rc and early
 
 expect_status() { # $1 = signal name, $2 = 128 + its number
     # bash reports a death by the signal as 128 + its number too; a handled interrupt also
-    # says so on stderr. SS_INTERRUPT_STRICT=1 demands the handled form.
+    # says so on stderr. SS_INTERRUPT_STRICT=0 accepts a plain death by the signal.
     if [ "$rc" -eq "$2" ]; then
         if ! grep -qi "interrupt" "$dir/stderr.txt"; then
-            if [ "${SS_INTERRUPT_STRICT:-0}" = 1 ]; then
+            if [ "${SS_INTERRUPT_STRICT:-1}" = 1 ]; then
                 echo "FAIL: $1: status $2 but no 'interrupted' message (killed, not handled)"; fail=1
             else
                 echo "note: $1: killed by the signal (the command does not handle it yet)"
@@ -62,6 +69,16 @@ run_and_signal "$dir/keep.ktx2" TERM
 expect_status SIGTERM 143
 [ "$(cat "$dir/keep.ktx2" 2>/dev/null)" = "previous output" ] || { echo "FAIL: SIGTERM replaced or removed an existing output"; fail=1; }
 no_temporaries SIGTERM
+
+# 3. bake: the manifest is written last, so an interrupted bake has none
+run_and_signal "$dir/bake" INT bake
+if [ "$early" -eq 0 ]; then
+    expect_status "bake SIGINT" 130
+    [ -e "$dir/bake/manifest.json" ] && { echo "FAIL: an interrupted bake wrote manifest.json"; fail=1; }
+    no_temporaries "bake SIGINT"
+else
+    echo "note: bake ended before the signal (exit $rc): $(head -c 300 "$dir/stderr.txt")"
+fi
 
 [ $fail -eq 0 ] && echo "test_interrupt: passed: no partial output, no temporaries, existing output kept"
 exit $fail

@@ -2,6 +2,7 @@
  * channels R, G, B (A) or Y (grey), half / float / uint decoded to float RGBA. */
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <openexr.h>
@@ -64,6 +65,10 @@ static ss_status decode_chunk(exr_job *j, const exr_chunk_info_t *ci, int px, in
         return ss_error_set(j->err, SS_ERR_FORMAT, "%s: a block lies outside the data window", j->path);
     }
     float *base = j->img->data + ((size_t)py * (size_t)w + (size_t)px) * 4;
+    /* OpenEXRCore 3.1's unpackers do not all honour a NULL decode_to_ptr: a file with one
+     * channel besides R, G, B, A crashed inside exr_decoding_run (found by fuzz_read_exr,
+     * tests/regress/exr/). Unused channels are decoded into a scratch plane instead. */
+    float *scratch = NULL;
     for (int c = 0; c < dec.channel_count; c++) {
         exr_coding_channel_info_t *ch = &dec.channels[c];
         int slot = channel_slot(ch->channel_name);
@@ -72,7 +77,17 @@ static ss_status decode_chunk(exr_job *j, const exr_chunk_info_t *ci, int px, in
         else if (slot == 4)
             slot = -1;
         if (slot < 0) {
-            ch->decode_to_ptr = NULL;
+            if (!scratch)
+                scratch = calloc((size_t)ci->width * (size_t)ci->height + 1, sizeof(float));
+            if (!scratch) {
+                exr_decoding_destroy(j->ctxt, &dec);
+                return ss_error_set(j->err, SS_ERR_NOMEM, "%s: out of memory decoding a block", j->path);
+            }
+            ch->decode_to_ptr = (uint8_t *)scratch;
+            ch->user_pixel_stride = (int32_t)sizeof(float);
+            ch->user_line_stride = (ch->width > 0 ? ch->width : 1) * (int32_t)sizeof(float);
+            ch->user_data_type = EXR_PIXEL_FLOAT;
+            ch->user_bytes_per_element = (int16_t)sizeof(float);
             continue;
         }
         ch->decode_to_ptr = (uint8_t *)(base + slot);
@@ -85,6 +100,7 @@ static ss_status decode_chunk(exr_job *j, const exr_chunk_info_t *ci, int px, in
     if (rv == EXR_ERR_SUCCESS)
         rv = exr_decoding_run(j->ctxt, 0, &dec);
     exr_decoding_destroy(j->ctxt, &dec);
+    free(scratch);
     if (rv != EXR_ERR_SUCCESS)
         return ss_error_set(j->err, SS_ERR_FORMAT, "%s: cannot decode the block at row %d (%s; truncated or corrupt?)",
                             j->path, py, exr_get_default_error_message(rv));
