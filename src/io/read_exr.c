@@ -65,6 +65,16 @@ static ss_status decode_chunk(exr_job *j, const exr_chunk_info_t *ci, int px, in
         return ss_error_set(j->err, SS_ERR_FORMAT, "%s: a block lies outside the data window", j->path);
     }
     float *base = j->img->data + ((size_t)py * (size_t)w + (size_t)px) * 4;
+    /* Channels are decoded into planes and interleaved here: OpenEXRCore 3.1 picks a 4-channel
+     * interleaving fast path for half data that writes the channels in file order (A B G R)
+     * whatever the pointers say, so an RGBA half file came back as ABGR. */
+    size_t npix = (size_t)ci->width * (size_t)ci->height;
+    float *planes = calloc(4 * npix + 1, sizeof(float));
+    int used[4] = {0, 0, 0, 0};
+    if (!planes) {
+        exr_decoding_destroy(j->ctxt, &dec);
+        return ss_error_set(j->err, SS_ERR_NOMEM, "%s: out of memory decoding a block", j->path);
+    }
     /* OpenEXRCore 3.1's unpackers do not all honour a NULL decode_to_ptr: a file with one
      * channel besides R, G, B, A crashed inside exr_decoding_run (found by fuzz_read_exr,
      * tests/regress/exr/). Unused channels are decoded into a scratch plane instead. */
@@ -80,6 +90,7 @@ static ss_status decode_chunk(exr_job *j, const exr_chunk_info_t *ci, int px, in
             if (!scratch)
                 scratch = calloc((size_t)ci->width * (size_t)ci->height + 1, sizeof(float));
             if (!scratch) {
+                free(planes);
                 exr_decoding_destroy(j->ctxt, &dec);
                 return ss_error_set(j->err, SS_ERR_NOMEM, "%s: out of memory decoding a block", j->path);
             }
@@ -90,9 +101,10 @@ static ss_status decode_chunk(exr_job *j, const exr_chunk_info_t *ci, int px, in
             ch->user_bytes_per_element = (int16_t)sizeof(float);
             continue;
         }
-        ch->decode_to_ptr = (uint8_t *)(base + slot);
-        ch->user_pixel_stride = 4 * (int32_t)sizeof(float);
-        ch->user_line_stride = w * 4 * (int32_t)sizeof(float);
+        ch->decode_to_ptr = (uint8_t *)(planes + (size_t)slot * npix);
+        used[slot] = 1;
+        ch->user_pixel_stride = (int32_t)sizeof(float);
+        ch->user_line_stride = ci->width * (int32_t)sizeof(float);
         ch->user_data_type = EXR_PIXEL_FLOAT;
         ch->user_bytes_per_element = (int16_t)sizeof(float);
     }
@@ -101,6 +113,16 @@ static ss_status decode_chunk(exr_job *j, const exr_chunk_info_t *ci, int px, in
         rv = exr_decoding_run(j->ctxt, 0, &dec);
     exr_decoding_destroy(j->ctxt, &dec);
     free(scratch);
+    if (rv == EXR_ERR_SUCCESS)
+        for (int slot = 0; slot < 4; slot++) {
+            if (!used[slot])
+                continue;
+            const float *pl = planes + (size_t)slot * npix;
+            for (int yy = 0; yy < ci->height; yy++)
+                for (int xx = 0; xx < ci->width; xx++)
+                    base[((size_t)yy * (size_t)w + (size_t)xx) * 4 + (size_t)slot] = pl[(size_t)yy * ci->width + xx];
+        }
+    free(planes);
     if (rv != EXR_ERR_SUCCESS)
         return ss_error_set(j->err, SS_ERR_FORMAT, "%s: cannot decode the block at row %d (%s; truncated or corrupt?)",
                             j->path, py, exr_get_default_error_message(rv));
@@ -194,9 +216,10 @@ static ss_status read_open(exr_job *j, const ss_limits *lim)
                                 e->name.str);
         have[slot] = 1;
     }
-    if (!(have[0] && have[1] && have[2]) && !have[4])
+    if (!(have[0] || have[1] || have[2]) && !have[4])
         return ss_error_set(err, SS_ERR_UNSUPPORTED, "%s: EXR part 0 has neither R, G, B nor Y channels", path);
-    j->grey = !(have[0] && have[1] && have[2]);
+    /* Y alone is grey; any of R, G, B is colour, missing ones read as 0 (a 2-channel table). */
+    j->grey = !(have[0] || have[1] || have[2]);
     j->x0 = dw.min.x;
     j->y0 = dw.min.y;
     if ((st = ss_image_alloc(j->img, (int)w, (int)h, 4, err)) != SS_OK)
