@@ -301,10 +301,6 @@ int cmd_bake(int argc, char **argv)
         bake_usage(stderr);
         return CLI_USAGE;
     }
-    if (make_dirs(dir) != 0) {
-        cli_error("%s: cannot create the output folder: %s", dir, strerror(errno));
-        return CLI_FAIL;
-    }
     progress pg = {.quiet = quiet, .tty = isatty(2)};
     clock_gettime(CLOCK_MONOTONIC, &pg.t0);
     ss_error err;
@@ -345,6 +341,13 @@ int cmd_bake(int argc, char **argv)
         cli_error("bake: --charlie-size and --lambert-size must not exceed --size %d", size);
         ss_cubemap_free(&src);
         return CLI_USAGE;
+    }
+
+    /* The output folder only once the input is known to be good: a bad input leaves nothing. */
+    if (st == SS_OK && make_dirs(dir) != 0) {
+        cli_error("%s: cannot create the output folder: %s", dir, strerror(errno));
+        ss_cubemap_free(&src);
+        return CLI_FAIL;
     }
 
     /* 2. GGX: the source at the output size (a pyramid level when the source is larger) */

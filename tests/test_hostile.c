@@ -54,21 +54,6 @@ static int is_dir(const char *path)
     return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-/* Entries other than . and .. in a folder. */
-static int dir_entries(const char *path)
-{
-    DIR *d = opendir(path);
-    if (!d)
-        return 0;
-    int n = 0;
-    struct dirent *de;
-    while ((de = readdir(d)) != NULL)
-        if (strcmp(de->d_name, ".") != 0 && strcmp(de->d_name, "..") != 0)
-            n++;
-    closedir(d);
-    return n;
-}
-
 /* Atomic writers leave "<name>.tmp-XXXXXX" only when they fail to clean up. */
 static int count_temporaries(const char *path)
 {
@@ -170,14 +155,10 @@ static void attack(const char *name, const void *data, size_t n, const char *ext
         if (text && (strstr(text, "AddressSanitizer") || strstr(text, "runtime error")))
             CHECK_MSG(0, "%s %s: sanitizer report:\n%s", cmds[c].cmd, in, text);
         if (out[0]) {
-            /* bake may create its output folder before it reads the input; an empty folder is
-             * not a partial output, any file inside it (or a stray temporary) is. */
-            if (is_dir(out)) {
-                CHECK_MSG(dir_entries(out) == 0, "%s %s: left files in %s", cmds[c].cmd, in, out);
+            /* not even an empty folder: bake creates DIR only once its input has loaded */
+            CHECK_MSG(!exists(out), "%s %s: left an output %s", cmds[c].cmd, in, out);
+            if (is_dir(out))
                 rmdir(out);
-            } else {
-                CHECK_MSG(!exists(out), "%s %s: left an output %s", cmds[c].cmd, in, out);
-            }
         }
         CHECK_MSG(count_temporaries(dir) == 0, "%s %s: left a *.tmp-* file in %s", cmds[c].cmd, in, dir);
         free(text);
