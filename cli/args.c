@@ -79,3 +79,59 @@ int cli_is_help(const char *arg)
 {
     return strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0;
 }
+
+/* The CLI's own process-wide setting (the library has none): the limits given on the command line. */
+static ss_limits cli_limits;
+
+static int parse_bytes(const char *text, size_t *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    double scale = 1;
+    if (*end == 'K' || *end == 'k')
+        scale = 1024.0, end++;
+    else if (*end == 'M' || *end == 'm')
+        scale = 1024.0 * 1024.0, end++;
+    else if (*end == 'G' || *end == 'g')
+        scale = 1024.0 * 1024.0 * 1024.0, end++;
+    if (errno || end == text || *end || !(v >= 1) || v * scale > 1e18)
+        return 0;
+    *out = (size_t)(v * scale);
+    return 1;
+}
+
+int cli_take_limit_options(int *argc, char **argv)
+{
+    int n = *argc, w = 0;
+    for (int i = 0; i < n; i++) {
+        const char *v = NULL;
+        int r;
+        if ((r = cli_opt(n, argv, &i, "--max-face-size", &v)) != 0) {
+            int face;
+            if (r < 0 || !cli_int("--max-face-size", v, 1, 32768, &face))
+                return 0;
+            cli_limits.max_face_size = face;
+        } else if ((r = cli_opt(n, argv, &i, "--memory-budget", &v)) != 0) {
+            if (r < 0)
+                return 0;
+            if (!parse_bytes(v, &cli_limits.max_bytes)) {
+                cli_error("--memory-budget: '%s' is not a size such as 512M or 4G", v);
+                return 0;
+            }
+        } else {
+            argv[w++] = argv[i];
+        }
+    }
+    argv[w] = NULL;
+    *argc = w;
+    return 1;
+}
+
+void cli_apply_limits(ss_limits *lim)
+{
+    if (cli_limits.max_face_size > 0)
+        lim->max_face_size = cli_limits.max_face_size;
+    if (cli_limits.max_bytes > 0)
+        lim->max_bytes = cli_limits.max_bytes;
+}

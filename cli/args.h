@@ -33,3 +33,11 @@ int cli_is_help(const char *arg);
 enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
 
 #endif
+
+/* Loader limits shared by every command that reads an environment: --max-face-size N and
+ * --memory-budget SIZE[K|M|G] (docs/robustness.md). cli_take_limit_options removes them from
+ * argv (argc updated) before the command parses the rest; returns 0 after printing an error.
+ * cli_apply_limits copies what was given into a command's ss_limits. */
+#include "splitsum/io.h"
+int cli_take_limit_options(int *argc, char **argv);
+void cli_apply_limits(ss_limits *lim);

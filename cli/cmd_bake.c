@@ -319,6 +319,7 @@ int cmd_bake(int argc, char **argv)
     if (in) {
         ss_load_options lopt;
         ss_load_options_default(&lopt);
+        cli_apply_limits(&lopt.limits);
         lopt.rotate_deg = rotate;
         st = ss_load_environment(in, &lopt, &src, NULL, &err);
         if (st == SS_OK && size <= 0)

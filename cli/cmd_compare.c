@@ -224,6 +224,7 @@ int cmd_compare(int argc, char **argv)
 
     ss_load_options lo;
     ss_load_options_default(&lo);
+    cli_apply_limits(&lo.limits);
     lo.all_levels = 1;
     ss_cubemap cm[2];
     ss_load_report rep[2];

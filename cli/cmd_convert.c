@@ -69,6 +69,7 @@ int cmd_convert(int argc, char **argv)
     const char *in = NULL, *out = NULL, *v = NULL;
     ss_load_options lo;
     ss_load_options_default(&lo);
+    cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);
     for (int i = 1; i < argc; i++) {

@@ -60,6 +60,7 @@ int cmd_info(int argc, char **argv)
 {
     ss_load_options opt;
     ss_load_options_default(&opt);
+    cli_apply_limits(&opt.limits);
     const char *in = NULL, *v = NULL;
     for (int i = 1; i < argc; i++) {
         int r;

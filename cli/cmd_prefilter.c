@@ -81,6 +81,7 @@ int cmd_prefilter(int argc, char **argv)
     ss_prefilter_options_default(&po);
     ss_load_options lo;
     ss_load_options_default(&lo);
+    cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);
     const char *in = NULL, *out = NULL, *value = NULL;

@@ -98,6 +98,7 @@ int cmd_preview(int argc, char **argv)
     }
     ss_load_options lo;
     ss_load_options_default(&lo);
+    cli_apply_limits(&lo.limits);
     lo.all_levels = 1;
     ss_error err;
     ss_error_clear(&err);

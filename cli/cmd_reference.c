@@ -70,6 +70,7 @@ int cmd_reference(int argc, char **argv)
     int quiet = 0, r;
     ss_load_options lo;
     ss_load_options_default(&lo);
+    cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);
     so.pixel = SS_PIXEL_RGBA32F;

@@ -99,6 +99,7 @@ int cmd_sh(int argc, char **argv)
     ss_error_clear(&err);
     ss_load_options lo;
     ss_load_options_default(&lo);
+    cli_apply_limits(&lo.limits);
     lo.rotate_deg = rotate;
     ss_cubemap cm;
     if (ss_load_environment(in, &lo, &cm, NULL, &err) != SS_OK)

@@ -29,6 +29,10 @@ static void usage(FILE *out)
     fprintf(out, "usage: splitsum <command> [options]\n       splitsum --version\n\ncommands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
+    fprintf(out, "\noptions of every command that reads an environment:\n"
+                 "  --max-face-size N     refuse inputs whose cube faces would exceed N (default %d)\n"
+                 "  --memory-budget SIZE  refuse inputs that need more memory, e.g. 512M (default 4G)\n",
+            SS_DEFAULT_MAX_FACE_SIZE);
     fprintf(out, "\n'splitsum <command> --help' describes a command.\n");
 }
 
@@ -47,8 +51,12 @@ int main(int argc, char **argv)
         return CLI_OK;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        if (strcmp(argv[1], commands[i].name) == 0)
-            return commands[i].run(argc - 1, argv + 1);
+        if (strcmp(argv[1], commands[i].name) == 0) {
+            int n = argc - 1;
+            if (!cli_take_limit_options(&n, argv + 1))
+                return CLI_USAGE;
+            return commands[i].run(n, argv + 1);
+        }
     cli_error("unknown command '%s'", argv[1]);
     usage(stderr);
     return CLI_USAGE;
