@@ -47,14 +47,15 @@ fuzz: deps
 # The ctest suite once under valgrind memcheck (Debug build): any error or definite/indirect
 # leak fails the test (exit 99: the CLI itself exits 1 on bad input, which tests expect). Programs
 # that run the CLI are traced into it; system tools (bash, node) are not. SS_SANITIZED=1 and
-# SS_VALGRIND=1 shrink the heavier tests.
+# SS_VALGRIND=1 shrink the heavier tests. test_install (cmake and cc building a consumer) is
+# left out: memcheck would trace bash itself, which leaks when a script exits early.
 VALGRIND_OPTS = --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
   --show-leak-kinds=definite,indirect --track-origins=no --trace-children=yes \
   --trace-children-skip=/usr/*,/bin/*,/sbin/* --quiet
 test-valgrind: deps tests/js/node_modules
 	cmake -S . -B $(VALGRIND_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSPLITSUM_BENCH=OFF -DCMAKE_C_FLAGS=-O1
 	cmake --build $(VALGRIND_BUILD) -j $(JOBS)
-	cd $(VALGRIND_BUILD) && SS_SANITIZED=1 SS_VALGRIND=1 ctest -T memcheck -j $(JOBS) --output-on-failure \
+	cd $(VALGRIND_BUILD) && SS_SANITIZED=1 SS_VALGRIND=1 ctest -T memcheck -E "^test_install$$" -j $(JOBS) --output-on-failure \
 	  --overwrite MemoryCheckCommand=$$(command -v valgrind) \
 	  --overwrite "MemoryCheckCommandOptions=$(VALGRIND_OPTS)"
 
