@@ -75,6 +75,21 @@ int cli_float(const char *opt, const char *text, double lo, double hi, double *o
     return 1;
 }
 
+int cli_positional(const char *cmd, const char *arg, const char **in, void (*usage)(FILE *out))
+{
+    if (arg[0] == '-' && arg[1] != '\0') {
+        cli_error("%s: unknown option '%s'", cmd, arg);
+        usage(stderr);
+        return 0;
+    }
+    if (*in) {
+        cli_error("%s: more than one input ('%s' and '%s')", cmd, *in, arg);
+        return 0;
+    }
+    *in = arg;
+    return 1;
+}
+
 int cli_is_help(const char *arg)
 {
     return strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0;

@@ -2,7 +2,10 @@
 #ifndef SS_CLI_ARGS_H
 #define SS_CLI_ARGS_H
 
+#include <stdio.h>
+
 #include "splitsum/error.h"
+#include "splitsum/io.h"
 
 /* Prints "splitsum: <message>" to stderr. */
 void cli_error(const char *fmt, ...)
@@ -26,6 +29,11 @@ int cli_flag(char **argv, int i, const char *name);
 int cli_int(const char *opt, const char *text, long lo, long hi, int *out);
 int cli_float(const char *opt, const char *text, double lo, double hi, double *out);
 
+/* The last branch of a command's option loop for commands with one input: the first argument
+ * that is not an option becomes *in; an unknown option (after printing usage) or a second input
+ * is an error. Returns 1 to go on, 0 after printing the error. */
+int cli_positional(const char *cmd, const char *arg, const char **in, void (*usage)(FILE *out));
+
 /* Returns 1 when argv[i] is -h or --help. */
 int cli_is_help(const char *arg);
 
@@ -38,6 +46,5 @@ enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
  * --memory-budget SIZE[K|M|G] (docs/robustness.md). cli_take_limit_options removes them from
  * argv (argc updated) before the command parses the rest; returns 0 after printing an error.
  * cli_apply_limits copies what was given into a command's ss_limits. */
-#include "splitsum/io.h"
 int cli_take_limit_options(int *argc, char **argv);
 void cli_apply_limits(ss_limits *lim);

@@ -97,14 +97,7 @@ int cmd_convert(int argc, char **argv)
         } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
             if (r < 0 || !cli_float("--rotate", v, -3600.0, 3600.0, &lo.rotate_deg))
                 return CLI_USAGE;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            cli_error("convert: unknown option '%s'", argv[i]);
-            convert_usage(stderr);
-            return CLI_USAGE;
-        } else if (!in) {
-            in = argv[i];
-        } else {
-            cli_error("convert: more than one input ('%s' and '%s')", in, argv[i]);
+        } else if (!cli_positional("convert", argv[i], &in, convert_usage)) {
             return CLI_USAGE;
         }
     }

@@ -80,14 +80,7 @@ int cmd_info(int argc, char **argv)
         } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
             if (r < 0 || !cli_float("--rotate", v, -36000.0, 36000.0, &opt.rotate_deg))
                 return CLI_USAGE;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            cli_error("info: unknown option '%s'", argv[i]);
-            help(stderr);
-            return CLI_USAGE;
-        } else if (!in) {
-            in = argv[i];
-        } else {
-            cli_error("info: more than one input ('%s' and '%s')", in, argv[i]);
+        } else if (!cli_positional("info", argv[i], &in, help)) {
             return CLI_USAGE;
         }
     }

@@ -76,14 +76,7 @@ int cmd_preview(int argc, char **argv)
                 cli_error("--tonemap: '%s' is not one of aces, reinhard, clamp", v);
                 return CLI_USAGE;
             }
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            cli_error("preview: unknown option '%s'", argv[i]);
-            preview_usage(stderr);
-            return CLI_USAGE;
-        } else if (!in) {
-            in = argv[i];
-        } else {
-            cli_error("preview: more than one input ('%s' and '%s')", in, argv[i]);
+        } else if (!cli_positional("preview", argv[i], &in, preview_usage)) {
             return CLI_USAGE;
         }
     }

@@ -141,14 +141,7 @@ int cmd_reference(int argc, char **argv)
             }
         } else if (cli_flag(argv, i, "--quiet")) {
             quiet = 1;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            cli_error("reference: unknown option '%s'", argv[i]);
-            reference_usage(stderr);
-            return CLI_USAGE;
-        } else if (!in) {
-            in = argv[i];
-        } else {
-            cli_error("reference: more than one input ('%s' and '%s')", in, argv[i]);
+        } else if (!cli_positional("reference", argv[i], &in, reference_usage)) {
             return CLI_USAGE;
         }
     }
