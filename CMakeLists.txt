@@ -37,7 +37,7 @@ endif()
 
 # The pipeline, one folder per stage: core -> io -> filter / lut / sh -> metrics.
 file(GLOB SS_LIB_SOURCES CONFIGURE_DEPENDS
-  src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c)
+  src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c src/render/*.c)
 add_library(splitsum ${SS_LIB_SOURCES})
 target_include_directories(splitsum
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

@@ -1,17 +1,23 @@
-/* Accuracy and speed of the default method (convolve) against the exact reference on a real map.
+/* Accuracy and speed of a prefilter method (default: convolve) against the exact reference on a
+ * real map.
  *
  *   bench_convolve_accuracy MAP [--size N] [--threads T] [--tolerance EPS] [--face-size F]
- *                               [--lobe ggx|charlie|lambert] [--cache DIR]
+ *                               [--lobe ggx|charlie|lambert] [--mapping M] [--method M]
+ *                               [--reps R] [--cache DIR] [--time-only]
  *
  * Loads MAP (any layout ss_load_environment reads), runs ss_reference (cached in DIR, default
- * /tmp, as raw floats keyed by map, sizes and lobe) and ss_prefilter with method convolve, and
- * prints per level rel_l1, energy of both, seam and face-edge continuity (src/metrics). */
+ * /tmp, as raw floats keyed by map, sizes, lobe and mapping) and ss_prefilter with the method,
+ * and prints per level rel_l1, energy of both, seam and face-edge continuity (src/metrics).
+ * With --method fast it also times the filtering alone on a reused context (fastfilter.h),
+ * best and median of R runs (default 20): the tables are built once per size. --time-only skips
+ * the reference and the metrics (the fast method's scaling table). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "splitsum/fastfilter.h"
 #include "splitsum/io.h"
 #include "splitsum/metrics.h"
 #include "splitsum/prefilter.h"
@@ -21,6 +27,55 @@ static double now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Best and median wall time of the fast filter's run on a context built once. */
+static int time_fast(const ss_cubemap *src, const ss_prefilter_options *opt, int levels, int reps)
+{
+    ss_error err;
+    ss_fast_filter_desc d;
+    ss_fast_filter_desc_default(&d, opt->size);
+    d.source_size = src->size;
+    d.levels = levels;
+    d.mapping = opt->mapping;
+    d.tolerance = opt->tolerance;
+    d.threads = opt->threads;
+    ss_fast_filter *f;
+    double t0 = now();
+    if (ss_fast_filter_create(&d, &f, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+    }
+    double t1 = now();
+    ss_cubemap out;
+    if (ss_cubemap_alloc(&out, opt->size, levels, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        ss_fast_filter_destroy(f);
+        return 1;
+    }
+    double *t = malloc((size_t)reps * sizeof *t);
+    for (int r = 0; r < reps && t; r++) {
+        double a = now();
+        ss_fast_filter_run(f, src, &out, opt->threads, NULL, &err);
+        t[r] = now() - a;
+    }
+    if (t) {
+        qsort(t, (size_t)reps, sizeof *t, cmp_double);
+        printf("fast context: set-up %.3f s, %zu weights, %.1f MB; filter %d from %d, %d threads: best %.3f ms, "
+               "median %.3f ms (%d runs)\n",
+               t1 - t0, ss_fast_filter_weights(f), ss_fast_filter_bytes(f) / 1048576.0, opt->size, src->size,
+               opt->threads, 1e3 * t[0], 1e3 * t[reps / 2], reps);
+    }
+    free(t);
+    ss_cubemap_free(&out);
+    ss_fast_filter_destroy(f);
+    return 0;
 }
 
 static int load_cache(const char *path, ss_cubemap *cm)
@@ -51,6 +106,7 @@ int main(int argc, char **argv)
         return 2;
     }
     const char *map = argv[1], *cache_dir = "/tmp";
+    int reps = 20, time_only = 0;
     ss_prefilter_options opt;
     ss_prefilter_options_default(&opt);
     opt.size = 128;
@@ -58,7 +114,16 @@ int main(int argc, char **argv)
     opt.method = SS_METHOD_CONVOLVE;
     ss_load_options lo;
     ss_load_options_default(&lo);
-    for (int i = 2; i + 1 < argc; i += 2) {
+    for (int i = 2; i < argc; i += 2) {
+        if (!strcmp(argv[i], "--time-only")) {
+            time_only = 1;
+            i--;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "%s needs a value\n", argv[i]);
+            return 2;
+        }
         if (!strcmp(argv[i], "--size"))
             opt.size = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--threads"))
@@ -69,6 +134,12 @@ int main(int argc, char **argv)
             lo.face_size = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--lobe"))
             opt.lobe = (ss_lobe)ss_parse_lobe(argv[i + 1]);
+        else if (!strcmp(argv[i], "--mapping"))
+            opt.mapping = (ss_mapping)ss_parse_mapping(argv[i + 1]);
+        else if (!strcmp(argv[i], "--method"))
+            opt.method = (ss_method)ss_parse_method(argv[i + 1]);
+        else if (!strcmp(argv[i], "--reps"))
+            reps = atoi(argv[i + 1]) > 0 ? atoi(argv[i + 1]) : 1;
         else if (!strcmp(argv[i], "--cache"))
             cache_dir = argv[i + 1];
         else {
@@ -87,10 +158,13 @@ int main(int argc, char **argv)
     const char *base = strrchr(map, '/');
     base = base ? base + 1 : map;
     char cache[4096];
-    snprintf(cache, sizeof cache, "%s/splitsum_ref_%s_%d_%d_%s.f32", cache_dir, base, src.size, opt.size,
-             ss_lobe_name(opt.lobe));
+    snprintf(cache, sizeof cache, "%s/splitsum_ref_%s_%d_%d_%s%s%s.f32", cache_dir, base, src.size, opt.size,
+             ss_lobe_name(opt.lobe), opt.mapping == SS_MAPPING_LINEAR ? "" : "_",
+             opt.mapping == SS_MAPPING_LINEAR ? "" : ss_mapping_name(opt.mapping));
 
     int levels = ss_prefilter_level_count(&opt, opt.size);
+    if (time_only)
+        return opt.method == SS_METHOD_FAST ? time_fast(&src, &opt, levels, reps) : 2;
     if (ss_cubemap_alloc(&ref, opt.size, levels, &err) != SS_OK) {
         fprintf(stderr, "%s\n", err.message);
         return 1;
@@ -113,8 +187,10 @@ int main(int argc, char **argv)
         return 1;
     }
     double t1 = now();
-    printf("convolve: %d from %d, %d threads, tolerance %g: %.3f s\n", opt.size, src.size, opt.threads,
-           opt.tolerance, t1 - t0);
+    printf("%s: %d from %d, %d threads, tolerance %g: %.3f s\n", ss_method_name(opt.method), opt.size, src.size,
+           opt.threads, opt.tolerance, t1 - t0);
+    if (opt.method == SS_METHOD_FAST && time_fast(&src, &opt, levels, reps) != 0)
+        return 1;
     printf("level width  rel_l1    energy    energy_ref  seam   edge   edge_ref  seam at (face axis index)\n");
     double worst = 0, worst_e = 0;
     for (int k = 0; k < out.levels; k++) {

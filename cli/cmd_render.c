@@ -1,11 +1,272 @@
-/* PLACEHOLDER: replaced by the real command. */
+/* splitsum render: split-sum shaded spheres beside a Monte Carlo ground truth and their
+ * difference, with the error of every sphere (src/render, docs/render.md). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
 #include "args.h"
 #include "commands.h"
+#include "splitsum/render.h"
+
+static void render_usage(FILE *out)
+{
+    fprintf(out,
+            "usage: splitsum render BAKE_DIR|IN -o OUT.png [options]\n"
+            "  BAKE_DIR            a folder written by `splitsum bake` (manifest.json, ggx.ktx2,\n"
+            "                      charlie.ktx2, sh.json, dfg.exr); its source is reloaded for the truth\n"
+            "  IN                  or an environment: the set is computed in memory as bake does\n"
+            "  -o OUT.png          split-sum | ground truth | difference, side by side\n"
+            "  --size W            width of one panel in pixels (default 288)\n"
+            "  --cols N            roughness columns 0..1 (default 6)\n"
+            "  --env-size N        IN only: face size of the source level used (default min(64, source))\n"
+            "  --lut-size N        IN only: FGD table size (default 128)\n"
+            "  --samples N         ground truth: BRDF samples and as many environment samples per\n"
+            "                      pixel (default 256)\n"
+            "  --materials LIST    comma list of metal, dielectric, sheen (default all)\n"
+            "  --dominant-direction  fetch GGX LD at Filament's mix(R, n, alpha^2) instead of R\n"
+            "  --sheen-at-normal   fetch Charlie LD at n instead of R (the Khronos viewer's choice)\n"
+            "  --exposure EV       exposure in stops (default 0)\n"
+            "  --tonemap T         aces (default, Narkowicz 2015 fit) | reinhard | clamp\n"
+            "  --seed S            ground-truth seed (default 1)\n"
+            "  --json OUT.json     per-sphere errors as JSON\n"
+            "  --threads T         worker threads (default: all CPUs)\n"
+            "rows: the materials in the order metal, dielectric, sheen; difference: red = split-sum\n"
+            "brighter, blue = darker, full colour at 25 %% relative luminance error.\n");
+}
+
+static int parse_materials(const char *s, unsigned *out)
+{
+    unsigned m = 0;
+    char buf[256];
+    if (strlen(s) >= sizeof buf)
+        return 0;
+    strcpy(buf, s);
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        if (strcmp(tok, "metal") == 0)
+            m |= SS_RENDER_METAL;
+        else if (strcmp(tok, "dielectric") == 0)
+            m |= SS_RENDER_DIELECTRIC;
+        else if (strcmp(tok, "sheen") == 0)
+            m |= SS_RENDER_SHEEN;
+        else
+            return 0;
+    }
+    *out = m;
+    return m != 0;
+}
+
+static int is_bake_dir(const char *path)
+{
+    struct stat st;
+    char mf[4200];
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode))
+        return 0;
+    return snprintf(mf, sizeof mf, "%s/manifest.json", path) < (int)sizeof mf && stat(mf, &st) == 0;
+}
+
+static int write_json(const char *path, const char *in, const ss_render_set *set, const ss_render_options *ro,
+                      const ss_render_result *res, double seconds)
+{
+    char tmp[4200];
+    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+        return 0;
+    FILE *fp = fopen(tmp, "w");
+    if (!fp) {
+        cli_error("%s: cannot create: %s", tmp, strerror(errno));
+        return 0;
+    }
+    fprintf(fp, "{\n  \"input\": \"");
+    for (const char *c = in; *c; c++)
+        if (*c == '"' || *c == '\\')
+            fprintf(fp, "\\%c", *c);
+        else if ((unsigned char)*c < 32)
+            fprintf(fp, "\\u%04x", (unsigned char)*c);
+        else
+            fputc(*c, fp);
+    fprintf(fp, "\",\n  \"truth_source\": \"%s\",\n  \"source_face_size\": %d,\n  \"ggx\": {\"size\": %d, \"levels\": %d, "
+                "\"mapping\": \"%s\"},\n",
+            set->source_is_ggx_level0 ? "ggx level 0" : "source", set->source.size, set->ggx.size, set->ggx.levels,
+            ss_mapping_name(set->ggx_mapping));
+    fprintf(fp, "  \"ggx_direction\": \"%s\",\n", ro->dominant_direction ? "mix(R, n, alpha^2)" : "R");
+    fprintf(fp, "  \"sheen_direction\": \"%s\",\n", ro->sheen_at_normal ? "n" : "R");
+    fprintf(fp, "  \"samples\": %d,\n  \"seed\": %u,\n  \"panel\": [%d, %d],\n  \"seconds\": %.3f,\n", ro->samples,
+            (unsigned)ro->seed, res->split.width, res->split.height, seconds);
+    fprintf(fp, "  \"metric\": \"rel_l1 = sum |Y_split - Y_truth| / sum Y_truth over the sphere's pixels; rel_mean = "
+                "(sum Y_split - sum Y_truth) / sum Y_truth; truth_noise = sum |Y_half1 - Y_half2| / 2 / sum Y_truth "
+                "(the ground truth's own mean absolute deviation); Y = luminance\",\n  \"spheres\": [\n");
+    for (int k = 0; k < res->spheres; k++) {
+        const ss_render_sphere *s = &res->sphere[k];
+        fprintf(fp, "    {\"material\": \"%s\", \"roughness\": %.4f, \"pixels\": %lld, \"rel_l1\": %.6f, \"rel_mean\": %.6f, "
+                "\"truth_noise\": %.6f}%s\n",
+                ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1, s->rel_mean, s->truth_noise,
+                k + 1 < res->spheres ? "," : "");
+    }
+    fprintf(fp, "  ]\n}\n");
+    int bad = ferror(fp);
+    if (fclose(fp) != 0)
+        bad = 1;
+    if (bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        cli_error("%s: write failed", path);
+        return 0;
+    }
+    return 1;
+}
 
 int cmd_render(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    cli_error("render: not available in this build yet");
-    return CLI_FAIL;
+    const char *in = NULL, *out = NULL, *json = NULL, *v;
+    ss_render_options ro;
+    ss_render_options_default(&ro);
+    int env_size = 0, lut_size = 128;
+    double exposure = 0.0;
+    ss_tonemap tm = SS_TONEMAP_ACES;
+    for (int i = 1; i < argc; i++) {
+        int r;
+        if (cli_is_help(argv[i])) {
+            render_usage(stdout);
+            return CLI_OK;
+        }
+        if ((r = cli_opt(argc, argv, &i, "-o", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            out = v;
+        } else if ((r = cli_opt(argc, argv, &i, "--json", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            json = v;
+        } else if ((r = cli_opt(argc, argv, &i, "--size", &v)) != 0) {
+            if (r < 0 || !cli_int("--size", v, 16, 4096, &ro.size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--cols", &v)) != 0) {
+            if (r < 0 || !cli_int("--cols", v, 2, SS_RENDER_MAX_COLS, &ro.cols))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--env-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--env-size", v, 1, 4096, &env_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--lut-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--lut-size", v, 2, 4096, &lut_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--samples", &v)) != 0) {
+            if (r < 0 || !cli_int("--samples", v, 1, 1 << 20, &ro.samples))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--seed", &v)) != 0) {
+            int seed;
+            if (r < 0 || !cli_int("--seed", v, 0, 2147483647, &seed))
+                return CLI_USAGE;
+            ro.seed = (uint32_t)seed;
+        } else if ((r = cli_opt(argc, argv, &i, "--threads", &v)) != 0) {
+            if (r < 0 || !cli_int("--threads", v, 0, 1024, &ro.threads))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--materials", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            if (!parse_materials(v, &ro.materials)) {
+                cli_error("--materials: '%s' is not a comma list of metal, dielectric, sheen", v);
+                return CLI_USAGE;
+            }
+        } else if (cli_flag(argv, i, "--sheen-at-normal")) {
+            ro.sheen_at_normal = 1;
+        } else if (cli_flag(argv, i, "--dominant-direction")) {
+            ro.dominant_direction = 1;
+        } else if ((r = cli_opt(argc, argv, &i, "--exposure", &v)) != 0) {
+            if (r < 0 || !cli_float("--exposure", v, -64.0, 64.0, &exposure))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--tonemap", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            if (strcmp(v, "aces") == 0)
+                tm = SS_TONEMAP_ACES;
+            else if (strcmp(v, "reinhard") == 0)
+                tm = SS_TONEMAP_REINHARD;
+            else if (strcmp(v, "clamp") == 0)
+                tm = SS_TONEMAP_CLAMP;
+            else {
+                cli_error("--tonemap: '%s' is not one of aces, reinhard, clamp", v);
+                return CLI_USAGE;
+            }
+        } else if (!cli_positional("render", argv[i], &in, render_usage)) {
+            return CLI_USAGE;
+        }
+    }
+    if (!in || !out) {
+        cli_error("render: needs a bake folder or an environment and -o OUT.png");
+        render_usage(stderr);
+        return CLI_USAGE;
+    }
+    if (ro.size < 8 * ro.cols) {
+        cli_error("render: --size %d is too small for %d columns (at least %d)", ro.size, ro.cols, 8 * ro.cols);
+        return CLI_USAGE;
+    }
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    ss_error err;
+    ss_error_clear(&err);
+    ss_render_set set;
+    ss_status st;
+    ss_limits lim = {0};
+    cli_apply_limits(&lim);
+    if (is_bake_dir(in)) {
+        if (env_size > 0) {
+            cli_error("render: --env-size applies to an environment, not to a bake folder");
+            return CLI_USAGE;
+        }
+        st = ss_render_set_load_bake(in, &lim, &set, &err);
+    } else {
+        ss_load_options lo;
+        ss_load_options_default(&lo);
+        lo.limits = lim;
+        ss_cubemap env;
+        st = ss_load_environment(in, &lo, &env, NULL, &err);
+        if (st == SS_OK) {
+            st = ss_render_set_from_environment(&env, env_size, lut_size, ro.threads, NULL, &set, &err);
+            ss_cubemap_free(&env);
+        }
+    }
+    if (st != SS_OK)
+        return cli_fail(&err);
+    ss_render_result res;
+    st = ss_render(&set, &ro, &res, &err);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    if (st == SS_OK)
+        st = ss_render_save_png(out, &res, (float)exposure, tm, &err);
+    if (st != SS_OK) {
+        ss_render_result_free(&res);
+        ss_render_set_free(&set);
+        return cli_fail(&err);
+    }
+    int ok = !json || write_json(json, in, &set, &ro, &res, secs);
+    printf("%s: split-sum | ground truth (%d + %d samples) | difference, truth source: %s (face %d)\n", out,
+           ro.samples, ro.samples, set.source_is_ggx_level0 ? "ggx level 0" : "source", set.source.size);
+    printf("%-11s", "rel_l1");
+    for (int c = 0; c < res.cols; c++)
+        printf(" r=%-6.3f", (double)c / (res.cols - 1));
+    printf("\n");
+    for (int r = 0; r < res.rows; r++) {
+        printf("%-11s", ss_render_material_name(res.sphere[r * res.cols].material));
+        for (int c = 0; c < res.cols; c++)
+            printf(" %-8.4f", res.sphere[r * res.cols + c].rel_l1);
+        printf("\n");
+    }
+    for (int q = 0; q < 2; q++) {
+        printf("%s\n", q == 0 ? "rel_mean" : "truth_noise");
+        for (int r = 0; r < res.rows; r++) {
+            printf("%-11s", ss_render_material_name(res.sphere[r * res.cols].material));
+            for (int c = 0; c < res.cols; c++) {
+                const ss_render_sphere *sp = &res.sphere[r * res.cols + c];
+                printf(q == 0 ? " %+-8.4f" : " %-8.4f", q == 0 ? sp->rel_mean : sp->truth_noise);
+            }
+            printf("\n");
+        }
+    }
+    printf("time: %.2f s\n", secs);
+    ss_render_result_free(&res);
+    ss_render_set_free(&set);
+    return ok ? CLI_OK : CLI_FAIL;
 }

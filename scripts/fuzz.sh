@@ -5,7 +5,8 @@
 # $FUZZ_BUILD/crashes/<target>/; copy it to tests/regress/<format>/ so test_regress replays it
 # (see docs/robustness.md). Prints one line per target: seconds, executions, exec/s, result.
 # Environment: FUZZ_SECONDS, FUZZ_BUILD (default build-fuzz), FUZZ_TARGETS (space-separated
-# subset), FUZZ_JOBS (build parallelism, default 2).
+# subset), FUZZ_JOBS (build parallelism, default 2), FUZZ_SEED (libFuzzer -seed; default 1 so a
+# CI run repeats the previous one's search; 0 = random, for longer exploratory runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${FUZZ_SECONDS:-30}
@@ -49,7 +50,7 @@ for target in $targets; do
   # The CLI prints usage and errors for nearly every input; keep the log readable.
   [ "$target" = fuzz_cli_args ] && extra=(-close_fd_mask=3)
   start=$(date +%s)
-  if FUZZ_CLI_SEEDS="$seeds/cli" FUZZ_CLI_SANDBOX="$build/sandbox" "$build/$target" -max_total_time="$secs" -rss_limit_mb=2048 -timeout=20 \
+  if FUZZ_CLI_SEEDS="$seeds/cli" FUZZ_CLI_SANDBOX="$build/sandbox" "$build/$target" -max_total_time="$secs" -rss_limit_mb=2048 -timeout=20 -seed="${FUZZ_SEED:-1}" \
       -print_final_stats=1 "${extra[@]}" -artifact_prefix="$crashes/" "$corpus" "$seeds/$fmt" \
       >"$build/$target.log" 2>&1; then
     result=ok

@@ -49,7 +49,8 @@ typedef enum ss_method {
     SS_METHOD_BRDF,        /* BRDF importance sampling + filtered importance sampling */
     SS_METHOD_ENV,         /* environment-map importance sampling */
     SS_METHOD_MIS,         /* both, combined by multiple importance sampling */
-    SS_METHOD_REFERENCE    /* the exact sum over every source texel (ss_reference) */
+    SS_METHOD_REFERENCE,   /* the exact sum over every source texel (ss_reference) */
+    SS_METHOD_FAST         /* precomputed sparse weights over the pyramid (fastfilter.h): GGX, karis */
 } ss_method;
 
 typedef enum ss_sequence {

@@ -13,12 +13,14 @@
 
 #include "splitsum/cubemap.h"
 #include "splitsum/error.h"
+#include "splitsum/fastfilter.h"
 #include "splitsum/image.h"
 #include "splitsum/io.h"
 #include "splitsum/lut.h"
 #include "splitsum/metrics.h"
 #include "splitsum/parallel.h"
 #include "splitsum/prefilter.h"
+#include "splitsum/render.h"
 #include "splitsum/sh.h"
 
 #endif

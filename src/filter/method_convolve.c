@@ -85,20 +85,30 @@ static void build_tables(conv_ctx *c)
 {
     enum { SUB = 4, N = GBINS * SUB };
     const double dpsi = HALF_PI / N;
-    double mean = 0, w0 = kernel_at(&c->k, 0.0);
+    /* Charlie: the tables bound the variation of g = W / (n.l) only. Its weight peaks at the
+     * horizon, where the n.l factor's kink would force level-0 nodes on a ring several texels
+     * wide around every texel's horizon; the node weight (texel_sum.c) integrates that kink over
+     * the node's spread of n.l (a ramp), so only g must be smooth across a node. */
+    int charlie = c->k.lobe == SS_LOBE_CHARLIE;
+    double mean = 0, w0 = kernel_at(&c->k, 0.0), v0 = w0;
     for (int b = 0; b < GBINS; b++) {
         double ga = 0, gr = 0;
         for (int s = 0; s < SUB; s++) {
             int i = b * SUB + s;
-            double w1 = kernel_at(&c->k, (i + 1) * dpsi);
+            double w1 = kernel_at(&c->k, (i + 1) * dpsi), v1 = w1;
+            if (charlie) {
+                double cs = cos((i + 1) * dpsi);
+                v1 = cs > 1e-300 ? w1 / cs : v0;
+            }
             mean += 0.5 * (w0 * sin(i * dpsi) + w1 * sin((i + 1) * dpsi)) * dpsi;
-            double d = fabs(w1 - w0) / dpsi, lo = fmin(w0, w1);
+            double d = fabs(v1 - v0) / dpsi, lo = fmin(v0, v1);
             if (d > ga)
                 ga = d;
             double r = lo > 0 ? d / lo : INFINITY;
             if (r > gr)
                 gr = r;
             w0 = w1;
+            v0 = v1;
         }
         c->gabs[0][b] = (float)ga;
         c->grel[0][b] = (float)gr;
@@ -116,9 +126,13 @@ static double range_max(const float t[GLOG][GBINS], double lo, double hi)
         b0 = GBINS - 1;
     if (b1 < b0)
         b1 = b0;
-    int n = b1 - b0 + 1, j = 0;
+    int n = b1 - b0 + 1, j = 0; /* j = floor(log2 n) */
+#if defined(__GNUC__)
+    j = 31 - __builtin_clz((unsigned)n);
+#else
     while ((2 << j) <= n)
         j++;
+#endif
     float a = t[j][b0], b = t[j][b1 - (1 << j) + 1];
     return a > b ? a : b;
 }
@@ -202,6 +216,16 @@ static int build_cut(const conv_ctx *c, const double m[3], double tau, cut *ct)
                     float sh = share[sp];
                     const ss_tree_level *L = &t->lv[p];
                     size_t i = ((size_t)f * L->w + y) * L->w + x;
+                    if (p == 0) {
+                        /* Level 0 is always taken: only the horizon test needs its angle, and
+                         * none above the horizon of m (e <= 2) can fail it. */
+                        double ex = m[0] - L->x[i], ey = m[1] - L->y[i], ez = m[2] - L->z[i];
+                        if (!(ex * ex + ey * ey + ez * ez <= 2.0) && angle_between(m, L, i) - tau - L->rho[i] >= HALF_PI)
+                            continue;
+                        if (!cut_push(ct, L, i, sh))
+                            return 0;
+                        continue;
+                    }
                     double d = angle_between(m, L, i), rho = L->rho[i];
                     double lo = d - tau - rho, hi = d + tau + rho;
                     if (lo >= HALF_PI)
@@ -281,7 +305,11 @@ static void conv_job(void *vctx, int index)
 
     double m[3];
     ss_face_st_to_dir(face, 2.0 * (ti + 0.5) * T / w - 1.0, 2.0 * (tj + 0.5) * T / w - 1.0, m);
-    if (ti == tiles - 1 || tj == tiles - 1) /* a partial last tile: centre on what it covers */
+    /* A partial last tile: centre on what it covers. Not for T = 1: a texel's own tile is never
+     * partial, and [fx0, fx1) is one texel wider than what it covers, so this moved the cut of
+     * every face's last row and column half a texel off its texel (measured, Charlie level 1 of
+     * 64: a seam score of 6.9 at the last row of +X). */
+    if (T > 1 && (ti == tiles - 1 || tj == tiles - 1))
         ss_face_st_to_dir(face, (double)(fx0 + fx1) / w - 1.0, (double)(fy0 + fy1) / w - 1.0, m);
     double nm = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]), tau = 0;
     for (int i = 0; i < 3; i++)

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "methods.h"
+#include "splitsum/fastfilter.h"
 
 void ss_prefilter_options_default(ss_prefilter_options *o)
 {
@@ -153,6 +154,37 @@ static void copy_unfiltered(const ss_cubemap *src, ss_cubemap *out, int level)
             }
 }
 
+/* The fast method builds its context (the tables) and filters once: for one-shot use. An engine
+ * filtering many probes keeps the context (fastfilter.h). */
+static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt, int size, int levels,
+                          ss_cubemap *out, ss_error *err)
+{
+    if (opt->lobe != SS_LOBE_GGX || opt->weight != SS_WEIGHT_KARIS)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast supports the GGX lobe with karis weighting "
+                                                     "only (use --method default)");
+    ss_fast_filter_desc d;
+    ss_fast_filter_desc_default(&d, size);
+    d.source_size = src->size;
+    d.levels = levels;
+    d.mapping = opt->mapping;
+    d.tolerance = opt->tolerance;
+    d.threads = opt->threads;
+    d.executor = opt->executor;
+    ss_fast_filter *f;
+    ss_status st = ss_fast_filter_create(&d, &f, err);
+    if (st != SS_OK)
+        return st;
+    if ((st = ss_cubemap_alloc(out, size, levels, err)) == SS_OK) {
+        st = ss_fast_filter_run(f, src, out, opt->threads, opt->executor, err);
+        if (st != SS_OK)
+            ss_cubemap_free(out);
+    }
+    ss_fast_filter_destroy(f);
+    if (st == SS_OK && opt->progress)
+        opt->progress(opt->progress_user, 1.0);
+    return st;
+}
+
 static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *opt, ss_cubemap *out,
                             int reference, ss_error *err)
 {
@@ -169,6 +201,8 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
         opt->mapping > SS_MAPPING_UE4)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: invalid lobe or mapping");
     int levels = ss_prefilter_level_count(opt, size);
+    if (!reference && opt->method == SS_METHOD_FAST)
+        return run_fast(src, opt, size, levels, out, err);
 
     ss_cubemap pyr;
     ss_status st = ss_cubemap_alloc(&pyr, src->size, 0, err);
@@ -228,7 +262,7 @@ ss_status ss_reference(const ss_cubemap *src, const ss_prefilter_options *opt, s
 static const char *const lobe_names[] = {"ggx", "charlie", "lambert"};
 static const char *const mapping_names[] = {"linear", "hdrp", "filament", "ue4"};
 static const char *const weight_names[] = {"karis", "hdrp"};
-static const char *const method_names[] = {"default", "convolve", "brdf", "env", "mis", "reference"};
+static const char *const method_names[] = {"default", "convolve", "brdf", "env", "mis", "reference", "fast"};
 static const char *const sequence_names[] = {"sobol", "hammersley", "fibonacci"};
 static const char *const decorrelation_names[] = {"owen", "none", "cranley-patterson", "xor",
                                                   "rotation", "blue-noise", "frame-free"};

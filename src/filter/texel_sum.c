@@ -214,6 +214,11 @@ void ss_kernel_init(ss_kernel *k, ss_lobe lobe, ss_weight weight, double alpha)
         double a2 = alpha * alpha;
         k->kind = 1;
         k->k1 = (float)((1.0 - a2) / (4.0 * a2));
+    } else if (lobe == SS_LOBE_CHARLIE) {
+        /* Charlie: W = c (e/2)^p, p = 1/(2a), as ss_lobe_weight (for any weight: hdrp's V is
+         * GGX's, the Charlie weight has none). */
+        k->kind = 3;
+        k->k1 = (float)(0.5 / alpha);
     } else if (lobe == SS_LOBE_LAMBERT) {
         k->kind = 2;
     }
@@ -232,6 +237,18 @@ double ss_kernel_eval(const ss_kernel *k, double e)
         return c;
     return ss_lobe_weight(k->lobe, k->weight, k->alpha, c);
 }
+
+#if defined(__GNUC__)
+#define SS_INLINE __attribute__((always_inline)) inline
+#else
+#define SS_INLINE inline
+#endif
+/* gcc and clang on x86-64 without AVX2 enabled already: the fast loops get an AVX2 clone. */
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__AVX2__) && !defined(__FMA__) && !defined(__FP_FAST_FMAF)
+#define SS_HAVE_AVX2_CLONE 1
+#else
+#define SS_HAVE_AVX2_CLONE 0
+#endif
 
 #define LANES 8
 #define BLOCK 1024
@@ -266,11 +283,147 @@ static inline float node_weight_lambert(float e, float m)
     return 0.5f * (w + fabsf(w));
 }
 
+static inline float bits_to_float(int32_t i)
+{
+    float f;
+    memcpy(&f, &i, sizeof f);
+    return f;
+}
+
+static inline int32_t float_to_bits(float f)
+{
+    int32_t i;
+    memcpy(&i, &f, sizeof i);
+    return i;
+}
+
+/* cond ? a : b as a bit mask: gcc's if-conversion gives up on the Charlie loop's many float
+ * selects (measured, gcc 12: "control flow in loop"), a mask it vectorises. */
+static inline float pick(int cond, float a, float b)
+{
+    int32_t mask = -(int32_t)(cond != 0);
+    return bits_to_float((float_to_bits(a) & mask) | (float_to_bits(b) & ~mask));
+}
+
+/* log(x) for normal x > 0 in float lanes, without a library call so that the Charlie loops
+ * vectorise: x = m 2^k with m in [sqrt(1/2), sqrt(2)), log(1 + f) = f - f^2/2 + f^3 P(f), the
+ * minimax polynomial and the split ln 2 = 0.693359375 - 2.12194440e-4 of Cephes' logf
+ * (S. L. Moshier, Cephes Math Library). Measured against double log: <= 2 float ulps
+ * (tests/test_lobes.c). */
+static inline float fast_logf(float x)
+{
+    int32_t ix = float_to_bits(x);
+    int32_t k = ((ix >> 23) & 0xff) - 126;
+    float m = bits_to_float((ix & 0x007fffff) | 0x3f000000); /* in [1/2, 1) */
+    int32_t lo = m < 0.70710678f;
+    k -= lo;
+    float f = pick(lo, m + m, m) - 1.0f, z = f * f, fk = (float)k;
+    float y = 7.0376836292e-2f;
+    y = y * f - 1.1514610310e-1f;
+    y = y * f + 1.1676998740e-1f;
+    y = y * f - 1.2420140846e-1f;
+    y = y * f + 1.4249322787e-1f;
+    y = y * f - 1.6668057665e-1f;
+    y = y * f + 2.0000714765e-1f;
+    y = y * f - 2.4999993993e-1f;
+    y = y * f + 3.3333331174e-1f;
+    y = y * f * z;
+    y += -2.12194440e-4f * fk;
+    y += -0.5f * z;
+    return f + y + 0.693359375f * fk;
+}
+
+/* exp(t) for t in [-87, 0] in float lanes: t = n ln 2 + r, |r| <= ln 2 / 2, exp(r) by Cephes'
+ * expf polynomial, 2^n from the exponent bits. */
+static inline float fast_expf(float t)
+{
+    int32_t n = (int32_t)(t * 1.44269504089f + 128.5f) - 128; /* round(t / ln 2); t + ... > 0 */
+    float fn = (float)n;
+    float r = t - 0.693359375f * fn + 2.12194440e-4f * fn, z = r * r;
+    float y = 1.9875691500e-4f;
+    y = y * r + 1.3981999507e-3f;
+    y = y * r + 8.3334519073e-3f;
+    y = y * r + 4.1665795894e-2f;
+    y = y * r + 1.6666665459e-1f;
+    y = y * r + 5.0000001201e-1f;
+    y = y * z + r + 1.0f;
+    return y * bits_to_float((n + 127) << 23);
+}
+
+/* sqrt(x) for normal x > 0 in float lanes (sqrtf sets errno, which keeps gcc from vectorising
+ * it): the classic bit-level guess of 1/sqrt(x) and three Newton steps (relative error < 1e-6;
+ * it only sets a smoothing width below). */
+static inline float fast_sqrtf(float x)
+{
+    float r = bits_to_float(0x5f3759df - (float_to_bits(x) >> 1));
+    for (int i = 0; i < 3; i++)
+        r = r * (1.5f - 0.5f * x * r * r);
+    return x * r;
+}
+
+/* Charlie W = c g, g = (e/2)^p = sin^2(theta_h)^(1/(2 alpha)) (Estevez & Kulla 2017, up to the
+ * constant of ss_lobe_weight), as exp(p log(e/2)) with the exponent clamped at -80 as
+ * ss_lobe_weight does. With W_e = g (p c / e - 1/2) and W_ee = g p (p c - 1 - e/2) / e^2,
+ *     Lap W = g ((4 p / e) ((1 - e/4)(p c - 1 - e/2) + c^2) - 2 c),
+ * the same second-order node term as GGX's. Unlike GGX's, Charlie's W is not smooth at its axis
+ * when p < 2 (alpha > 1/4: W ~ theta^(2p), Lap W ~ theta^(2p - 2)), where a node that nearly
+ * contains the axis would get an unbounded term: the term is clamped to [-W, W], which leaves
+ * it untouched wherever the expansion holds (it is a small fraction of W there) and bounds the
+ * few nodes next to the axis, whose weight W ~ theta^(2p) is small anyway. 0 on the axis itself
+ * (e = 0, where D_c = 0) and below the horizon. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline float node_weight_charlie(float p, float e, float m)
+{
+    float c = 1.0f - 0.5f * e;
+    float es = pick(e > 1e-20f, e, 1e-20f);
+    float t = p * fast_logf(0.5f * es);
+    t = pick(t > -80.0f, t, -80.0f);
+    t = pick(t < 0.0f, t, 0.0f);
+    float g = fast_expf(t);
+    float h = 0.25f * m * ((4.0f * p / es) * ((1.0f - 0.25f * e) * (p * c - 1.0f - 0.5f * e) + c * c) - 2.0f * c);
+    /* The horizon: c spreads over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2), and the
+     * kink of max(c, 0) there is convex while the lobe just above it is concave: the mean of
+     * max(c, 0) over that range, R = a rho^2 (rho: the part of the range above the horizon),
+     * and the Laplacian term for the part above, rho^2 h. */
+    float s2 = 1.0f - c * c;
+    float a = fast_sqrtf(1.5f * m * pick(s2 > 0.0f, s2, 0.0f) + 1e-30f);
+    float rho = 0.5f * (c + a) / a;
+    rho = pick(rho < 1.0f, rho, 1.0f);
+    rho = pick(rho > 0.0f, rho, 0.0f);
+    float cm = pick(c < a, a * rho * rho, c);
+    cm = pick(e > 0.0f, cm, 0.0f);
+    h *= rho * rho;
+    h = pick(h < cm, h, cm);
+    h = pick(h > -cm, h, -cm);
+    return g * (cm + h);
+}
+
 /* Loops specialised per kernel, without branches, so gcc vectorises them. */
-#define NODE_WEIGHT(kind, k1, e, m) ((kind) == 1 ? node_weight_ggx(k1, e, m) : node_weight_lambert(e, m))
+#define NODE_WEIGHT(kind, k1, e, m)                                                                          \
+    ((kind) == 1 ? node_weight_ggx(k1, e, m) : (kind) == 3 ? node_weight_charlie(k1, e, m)                  \
+                                                           : node_weight_lambert(e, m))
+
+/* node_weight_charlie in double */
+static double node_weight_charlie_d(double p, double e, double m)
+{
+    if (!(e > 0.0))
+        return 0.0;
+    double c = 1.0 - 0.5 * e, t = fmin(0.0, fmax(-80.0, p * log(0.5 * e))), g = exp(t);
+    double h = 0.25 * m * ((4.0 * p / e) * ((1.0 - 0.25 * e) * (p * c - 1.0 - 0.5 * e) + c * c) - 2.0 * c);
+    double a = sqrt(1.5 * m * fmax(0.0, 1.0 - c * c)) + 1e-30, rho = fmax(0.0, fmin(1.0, 0.5 * (c + a) / a));
+    double cm = c < a ? a * rho * rho : c;
+    h *= rho * rho;
+    h = h < cm ? h : cm;
+    h = h > -cm ? h : -cm;
+    return g * (cm + h);
+}
 
 double ss_kernel_eval_node(const ss_kernel *k, double e, double m)
 {
+    if (k->kind == 3)
+        return node_weight_charlie_d(k->k1, e, m);
     double c = 1.0 - 0.5 * e;
     if (c <= 0.0)
         return 0.0;
@@ -291,7 +444,7 @@ double ss_kernel_eval_node(const ss_kernel *k, double e, double m)
     return w > 0.0 ? w : 0.0;
 }
 
-static void accumulate_fast(int kind, float k1, const float *restrict x, const float *restrict y,
+SS_INLINE static void accumulate_fast(int kind, float k1, const float *restrict x, const float *restrict y,
                             const float *restrict z, const float *restrict om, const float *restrict mo,
                             const float *restrict lr, const float *restrict lg, const float *restrict lb, size_t n,
                             const float d[3], double acc[4])
@@ -314,6 +467,8 @@ static void accumulate_fast(int kind, float k1, const float *restrict x, const f
         }
         if (kind == 1) {
             TEXEL_LOOP(node_weight_ggx(k1, e, m))
+        } else if (kind == 3) {
+            TEXEL_LOOP(node_weight_charlie(k1, e, m))
         } else {
             TEXEL_LOOP(node_weight_lambert(e, m))
         }
@@ -340,11 +495,36 @@ static void accumulate_fast(int kind, float k1, const float *restrict x, const f
     }
 }
 
+/* The fast loops once more for AVX2, chosen at run time: 8 float lanes where SSE2 has 4 (the
+ * build targets baseline x86-64). Without FMA (not enabled here, so nothing is contracted) each
+ * lane does the same IEEE operations in the same order and the LANES accumulators are summed
+ * the same way: the results are bit-identical to the SSE2 loops'. */
+#if SS_HAVE_AVX2_CLONE
+__attribute__((target("avx2"))) static void accumulate_fast_avx2(int kind, float k1, const float *x, const float *y,
+                                                                 const float *z, const float *om, const float *mo,
+                                                                 const float *lr, const float *lg, const float *lb,
+                                                                 size_t n, const float d[3], double acc[4])
+{
+    accumulate_fast(kind, k1, x, y, z, om, mo, lr, lg, lb, n, d, acc);
+}
+
+static int have_avx2(void)
+{
+    return __builtin_cpu_supports("avx2");
+}
+#endif
+
 void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, const float *z, const float *om,
                           const float *mo, const float *lr, const float *lg, const float *lb, size_t n,
                           const float d[3], double acc[4])
 {
     if (k->kind != 0) {
+#if SS_HAVE_AVX2_CLONE
+        if (have_avx2()) {
+            accumulate_fast_avx2(k->kind, k->k1, x, y, z, om, mo, lr, lg, lb, n, d, acc);
+            return;
+        }
+#endif
         accumulate_fast(k->kind, k->k1, x, y, z, om, mo, lr, lg, lb, n, d, acc);
         return;
     }
@@ -366,8 +546,8 @@ void ss_kernel_accumulate(const ss_kernel *k, const float *x, const float *y, co
     }
 }
 
-static void accumulate_nodes_fast(int kind, float k1, const float *const arr[12], size_t n, const float d[3],
-                                  double acc[4])
+SS_INLINE static void accumulate_nodes_fast(int kind, float k1, const float *const arr[12], size_t n,
+                                            const float d[3], double acc[4])
 {
     const float *restrict ox = arr[0], *restrict oy = arr[1], *restrict oz = arr[2], *restrict om = arr[3];
     const float *restrict mo = arr[4], *restrict cx = arr[5], *restrict cy = arr[6], *restrict cz = arr[7];
@@ -394,6 +574,8 @@ static void accumulate_nodes_fast(int kind, float k1, const float *const arr[12]
         }
         if (kind == 1) {
             NODE_LOOP(node_weight_ggx(k1, e, m))
+        } else if (kind == 3) {
+            NODE_LOOP(node_weight_charlie(k1, e, m))
         } else {
             NODE_LOOP(node_weight_lambert(e, m))
         }
@@ -422,10 +604,25 @@ static void accumulate_nodes_fast(int kind, float k1, const float *const arr[12]
     }
 }
 
+#if SS_HAVE_AVX2_CLONE
+__attribute__((target("avx2"))) static void accumulate_nodes_fast_avx2(int kind, float k1, const float *const arr[12],
+                                                                       size_t n, const float d[3], double acc[4])
+{
+    accumulate_nodes_fast(kind, k1, arr, n, d, acc);
+}
+
+#endif
+
 void ss_kernel_accumulate_nodes(const ss_kernel *k, const float *const a[12], size_t n, const float d[3],
                                 double acc[4])
 {
     if (k->kind != 0) {
+#if SS_HAVE_AVX2_CLONE
+        if (have_avx2()) {
+            accumulate_nodes_fast_avx2(k->kind, k->k1, a, n, d, acc);
+            return;
+        }
+#endif
         accumulate_nodes_fast(k->kind, k->k1, a, n, d, acc);
         return;
     }

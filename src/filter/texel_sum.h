@@ -41,8 +41,8 @@ typedef struct ss_kernel {
     ss_weight weight;
     double alpha;  /* as used (Charlie floored, see texel_sum.c) */
     double width;  /* angular scale of the lobe's detail near its axis */
-    int kind;      /* fast path: 0 generic (ss_lobe_weight), 1 GGX karis, 2 Lambert */
-    float k1;      /* GGX karis: W = c / (1 + k1 e)^2 */
+    int kind;      /* fast path: 0 generic (ss_lobe_weight), 1 GGX karis, 2 Lambert, 3 Charlie */
+    float k1;      /* GGX karis: W = c / (1 + k1 e)^2; Charlie: W = c (e/2)^k1, k1 = 1/(2 alpha) */
 } ss_kernel;
 
 void ss_kernel_init(ss_kernel *k, ss_lobe lobe, ss_weight weight, double alpha);
@@ -54,6 +54,19 @@ double ss_kernel_eval(const ss_kernel *k, double e);
  * divided by its solid angle, to second order (spherical Laplacian of the zonal kernel; the
  * fast kernels only, else plain W). */
 double ss_kernel_eval_node(const ss_kernel *k, double e, double m);
+
+/* GGX karis W + (m / 4) Lap W at e for W = c / (1 + k1 e)^2 (ss_kernel_eval_node's fast path)
+ * in float, clamped at 0: for inner loops outside texel_sum.c (the fast filter). */
+static inline float ss_ggx_node_weight(float k1, float e, float m)
+{
+    float c = 1.0f - 0.5f * e;
+    float iu = 1.0f / (1.0f + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+    float we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
+    float wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
+    float w = c * iu2 + 0.25f * m * (4.0f * e * (1.0f - 0.25f * e) * wee + 4.0f * c * we);
+    w = w > 0.0f ? w : 0.0f;
+    return c > 0.0f ? w : 0.0f;
+}
 
 /* acc[0] += sum_i W_i om_i, acc[1..3] += sum_i W_i (L om)_i over n texels of a level's arrays,
  * W_i evaluated at the centroids (x, y, z) with second moments mo (ss_kernel_eval_node), for the

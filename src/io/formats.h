@@ -34,6 +34,8 @@ ss_status ss_write_exr(const char *path, const ss_image *img, const ss_save_opti
 ss_status ss_write_hdr(const char *path, const ss_image *img, ss_error *err);
 ss_status ss_write_png16(const char *path, const ss_image *img, ss_error *err);
 ss_status ss_write_png8(const char *path, const unsigned char *rgba8, int width, int height, ss_error *err);
+/* preview.c's per-texel transform: linear * scale, tonemap operator, sRGB OETF, A = 255. */
+void ss_preview_shade_rgba8(const float *rgba, float scale, ss_tonemap op, unsigned char out[4]);
 
 /* ---- atomic output: write to "<path>.tmp-XXXXXX" beside the target, rename on commit ---- */
 typedef struct ss_atomic_file {

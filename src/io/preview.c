@@ -149,3 +149,10 @@ ss_status ss_save_preview(const char *path, const ss_cubemap *cm, const ss_previ
     free(img);
     return st;
 }
+
+/* The per-texel preview transform (exposure scale, operator, sRGB) for other 8-bit previews
+ * (src/render), so every PNG splitsum writes is tonemapped the same way. */
+void ss_preview_shade_rgba8(const float *rgba, float scale, ss_tonemap op, unsigned char out[4])
+{
+    shade(rgba, scale, op, out);
+}

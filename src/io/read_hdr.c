@@ -28,7 +28,7 @@ static int rle_stream_complete(const unsigned char *b, size_t n, int width, int 
             p++;
         if (p >= n)
             return 0;
-        if (p == start)
+        if (p == start || b[start] == 0) /* stb reads lines as C strings: a NUL first byte is empty */
             empty_seen = 1;
         p++;
     }

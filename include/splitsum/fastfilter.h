@@ -1,0 +1,84 @@
+/* splitsum/fastfilter.h - real-time GGX prefiltering of a probe into caller-provided memory.
+ *
+ * A context is built once per (source size, output size, levels, mapping): it precomputes, for
+ * every output texel of every level, a sparse set of weights over the source pyramid (an
+ * adaptive cut whose coarse nodes stand for many source texels far from the lobe axis, exact
+ * texel integrals near it). Filtering a probe is then two stages of independent jobs:
+ *   stage 0  build the source pyramid inside the context   (6 jobs, one per face)
+ *   stage 1  every output level, face and band of rows      (ss_fast_filter_jobs(f, 1) jobs)
+ * Every job of stage 0 must finish before any job of stage 1 starts. Jobs within a stage may
+ * run in any order, on any threads, spread over frames: the output is bit-identical however the
+ * work is sliced. ss_fast_filter_run does both stages on the library's threads or an engine's
+ * ss_executor. No allocation happens after ss_fast_filter_create.
+ *
+ * Conventions are those of cubemap.h (faces, orientation) and prefilter.h (mappings, Karis
+ * weighting D(h) (n.l) with n = v = r): the result approximates ss_reference's. Level 0 is the
+ * source itself (or its exact area average when the source is larger). GGX only.
+ *
+ * Thread safety: a context holds the pyramid of the probe being filtered, so one filtering is
+ * in flight per context at a time; use one context per concurrent probe. Contexts share no
+ * state. */
+#ifndef SPLITSUM_FASTFILTER_H
+#define SPLITSUM_FASTFILTER_H
+
+#include <stddef.h>
+
+#include "splitsum/cubemap.h"
+#include "splitsum/error.h"
+#include "splitsum/parallel.h"
+#include "splitsum/prefilter.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct ss_fast_filter ss_fast_filter;
+
+typedef struct ss_fast_filter_desc {
+    int source_size;   /* face width of the source's level 0: size << k for some k >= 0 */
+    int size;          /* face width of the output's level 0 */
+    int levels;        /* output levels, 0 = the full chain to 1x1 */
+    ss_mapping mapping;
+    double tolerance;  /* scales the cut's tolerances: larger is faster and less accurate;
+                          0 = the default (SS_FAST_FILTER_TOLERANCE) */
+    int threads;       /* for building the tables: <= 0 all CPUs */
+    const ss_executor *executor; /* or an engine's job system for the set-up */
+} ss_fast_filter_desc;
+
+/* Measured with bench/bench_convolve_accuracy --method fast: see docs/fast.md. */
+#define SS_FAST_FILTER_TOLERANCE 1.0
+
+void ss_fast_filter_desc_default(ss_fast_filter_desc *d, int size);
+
+ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **out, ss_error *err);
+void ss_fast_filter_destroy(ss_fast_filter *f);
+
+/* Bytes the context holds (tables + pyramid), and the weights it stores. */
+size_t ss_fast_filter_bytes(const ss_fast_filter *f);
+size_t ss_fast_filter_weights(const ss_fast_filter *f);
+
+/* The roughness of output level `level` (the mapping's). */
+double ss_fast_filter_roughness(const ss_fast_filter *f, int level);
+
+/* Jobs of a stage (0 or 1) and what a stage-1 job covers (rows y0 .. y1-1 of one face of one
+ * level). */
+int ss_fast_filter_jobs(const ss_fast_filter *f, int stage);
+void ss_fast_filter_job_info(const ss_fast_filter *f, int job, int *level, int *face, int *y0, int *y1);
+
+/* Checks that src (level 0 of face width source_size) and out (face width size, at least the
+ * context's levels, level pointers set: the caller's memory) fit the context. */
+ss_status ss_fast_filter_check(const ss_fast_filter *f, const ss_cubemap *src, const ss_cubemap *out,
+                               ss_error *err);
+
+/* One job. Arguments must have passed ss_fast_filter_check; never fails. */
+void ss_fast_filter_run_job(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int stage, int job);
+
+/* Both stages, on `threads` library threads (<= 0: all CPUs) or on ex when not NULL. */
+ss_status ss_fast_filter_run(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int threads,
+                             const ss_executor *ex, ss_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

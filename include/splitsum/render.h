@@ -1,0 +1,124 @@
+/* splitsum/render.h - material previews: split-sum shading next to a Monte Carlo ground truth.
+ *
+ * A grid of spheres (rows: materials, columns: perceptual roughness 0 .. 1 in equal steps) seen
+ * by an orthographic camera looking along -Z (+Y up, view vector v = +Z for every pixel), the
+ * environment behind them through a 90-degree pinhole. Each sphere pixel is shaded twice:
+ *
+ *   split-sum (what a real-time shader does, docs/shading.md):
+ *     R = reflect(-v, n); lod from roughness by the LD cube's mapping; LD = trilinear(ggx, R, lod);
+ *     FGD = bilinear(lut, (n.v, r)); specular = LD (f0 A + f90 B); diffuse = albedo E(n) / pi with
+ *     E the SH irradiance; sheen = color LD_charlie(R, lod_c) S(n.v, r).
+ *   ground truth: Int L(l) f(v, l) (n.l) dl of the full BRDF f against the source environment
+ *     (bilinear radiance at level 0), by multiple importance sampling (balance heuristic) of
+ *     BRDF samples (GGX visible normals, Heitz 2018; cosine for diffuse; Charlie half vectors)
+ *     and environment samples (texel CDF by luminance x solid angle), per-pixel seeded:
+ *     deterministic and bit-identical for any thread count. The samples are split into two
+ *     independent halves; half their difference measures the truth's own noise.
+ *
+ * Materials (fixed parameters so that the numbers are comparable between runs):
+ *   metal       f = D F V, f0 = (1.00, 0.78, 0.34) (gold), f90 = 1
+ *   dielectric  f = albedo / pi + D F V, albedo = (0.75, 0.25, 0.20), f0 = 0.04, f90 = 1
+ *   sheen       f = color D_c V_s, color = (0.9, 0.9, 0.9), no base layer
+ * D = GGX, V = height-correlated Smith, F = Schlick at v.h (single scattering: no multiple-
+ * scattering compensation on either side); D_c = Charlie with alpha floored at the LD's floor;
+ * V_s = the LUT's Charlie visibility.
+ */
+#ifndef SPLITSUM_RENDER_H
+#define SPLITSUM_RENDER_H
+
+#include <stdint.h>
+
+#include "splitsum/cubemap.h"
+#include "splitsum/error.h"
+#include "splitsum/image.h"
+#include "splitsum/io.h"
+#include "splitsum/lut.h"
+#include "splitsum/parallel.h"
+#include "splitsum/prefilter.h"
+#include "splitsum/sh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum { SS_RENDER_METAL = 1, SS_RENDER_DIELECTRIC = 2, SS_RENDER_SHEEN = 4 };
+#define SS_RENDER_MAX_COLS 16
+
+/* The split-sum set a renderer samples, plus the source environment for the ground truth. */
+typedef struct ss_render_set {
+    ss_cubemap source;   /* level 0: ground truth and background */
+    ss_cubemap ggx;      /* GGX LD chain */
+    ss_mapping ggx_mapping;
+    ss_cubemap charlie;  /* Charlie LD chain (levels == 0: none) */
+    ss_mapping charlie_mapping;
+    ss_image lut;        /* FGD table */
+    ss_lut_options lut_opt; /* layout, channels, x axis, endpoints, visibility of `lut` */
+    ss_sh sh;            /* irradiance coefficients */
+    int source_is_ggx_level0; /* 1: the bake's source could not be reloaded or did not match,
+                                 so the ground truth integrates the GGX cube's level 0 */
+} ss_render_set;
+
+/* Builds the set in memory from an environment: the source's pyramid level of face size
+ * `size` (<= 0: min(source, 64)) is the ground-truth source and is prefiltered with the default
+ * GGX options; Charlie at min(size, 32); SH L2 irradiance with the automatic window; a
+ * multiscatter + Charlie FGD table of lut_size (<= 0: 128): the same choices as `splitsum bake`. */
+ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lut_size, int threads,
+                                         const ss_executor *ex, ss_render_set *set, ss_error *err);
+
+/* Reads a folder written by `splitsum bake` (manifest.json, ggx.ktx2, charlie.ktx2, sh.json,
+ * dfg.exr) and reloads the source named in the manifest (limits may be NULL). When it cannot be
+ * loaded or its pyramid level does not match the GGX cube's level 0 (rel_l1 > 2 %, e.g. a bake
+ * with --rotate), level 0 of ggx.ktx2 is used as the source. */
+ss_status ss_render_set_load_bake(const char *dir, const ss_limits *limits, ss_render_set *set, ss_error *err);
+
+void ss_render_set_free(ss_render_set *set);
+
+typedef struct ss_render_options {
+    int size;            /* width of one panel in pixels (default 288); cells are size / cols */
+    int cols;            /* roughness columns, 2 .. SS_RENDER_MAX_COLS (default 6) */
+    unsigned materials;  /* SS_RENDER_* bits (default all three; sheen needs a Charlie cube) */
+    int samples;         /* ground truth: BRDF samples = environment samples per pixel (default 256) */
+    int dominant_direction; /* 0: fetch GGX LD at R (default); 1: at normalize(mix(R, n, alpha^2)),
+                               Filament's getSpecularDominantDirection (off-specular shift) */
+    int sheen_at_normal;    /* 0: fetch Charlie LD at R (Khronos sample viewer, default); 1: at n */
+    uint32_t seed;
+    int threads;         /* <= 0: all CPUs */
+    const ss_executor *executor;
+} ss_render_options;
+
+void ss_render_options_default(ss_render_options *opt);
+
+typedef struct ss_render_sphere {
+    int material;        /* SS_RENDER_* */
+    double roughness;    /* perceptual */
+    long long pixels;
+    double rel_l1;       /* sum |Y_split - Y_truth| / sum Y_truth over the sphere's pixels */
+    double rel_mean;     /* (sum Y_split - sum Y_truth) / sum Y_truth: the bias of the mean */
+    double truth_noise;  /* sum |Y_half1 - Y_half2| / 2 / sum Y_truth: the ground truth's own noise
+                            (mean absolute deviation), the floor under rel_l1 */
+} ss_render_sphere;
+
+typedef struct ss_render_result {
+    int rows, cols, cell;
+    ss_image split, truth; /* linear RGBA, size x rows * cell; A = 1 on sphere pixels, 0 on the background */
+    ss_image noise;        /* 1 channel: per-pixel |Y_half1 - Y_half2| / 2 of the ground truth */
+    ss_render_sphere sphere[3 * SS_RENDER_MAX_COLS];
+    int spheres;           /* rows * cols, row-major */
+} ss_render_result;
+
+ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_render_result *res, ss_error *err);
+void ss_render_result_free(ss_render_result *res);
+
+/* One PNG, three panels side by side with a 4-pixel black gap: split-sum, ground truth (both
+ * linear * 2^exposure, tonemapped, sRGB as ss_save_preview), and the difference: on sphere
+ * pixels the relative luminance error e = (Y_split - Y_truth) / Y_truth as red (e > 0) or blue
+ * (e < 0) with intensity min(|e| / 0.25, 1) (full colour = 25 %), the background dark grey. */
+ss_status ss_render_save_png(const char *path, const ss_render_result *res, float exposure, ss_tonemap tonemap,
+                             ss_error *err);
+
+const char *ss_render_material_name(int material);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,27 @@
+/* How fast a zonal kernel W(psi) varies: per-bin maxima of |W'| and |W'| / W over psi in
+ * [0, pi/2], with sparse tables so that the maximum over any interval costs O(1). The adaptive
+ * cuts (method_convolve.c, fast_table.c) use them to decide how coarse a pyramid node may be
+ * at a given angle from the lobe axis. Internal header. */
+#ifndef SS_FILTER_VARIATION_H
+#define SS_FILTER_VARIATION_H
+
+#include "texel_sum.h"
+
+#define SS_VAR_BINS 1024
+#define SS_VAR_LOG 11 /* levels of the sparse tables: 2^(SS_VAR_LOG-1) >= SS_VAR_BINS */
+
+typedef struct ss_variation {
+    float grel[SS_VAR_LOG][SS_VAR_BINS]; /* [j][b]: max of |W'|/W over the bins b .. b + 2^j - 1 */
+    float gabs[SS_VAR_LOG][SS_VAR_BINS]; /* the same for |W'| */
+    double mean;                         /* Int W dOmega / 2 pi = Int W sin(psi) dpsi */
+} ss_variation;
+
+void ss_variation_build(ss_variation *v, const ss_kernel *k);
+
+/* The maximum of a table over psi in [lo, hi] (clamped to [0, pi/2]). */
+double ss_variation_max(const float t[SS_VAR_LOG][SS_VAR_BINS], double lo, double hi);
+
+/* W(psi) for the angle psi between n and l. */
+double ss_kernel_at_angle(const ss_kernel *k, double psi);
+
+#endif

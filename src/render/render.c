@@ -1,0 +1,309 @@
+/* The sphere grid: each pixel row is one job that writes only its own pixels of both images,
+ * and the per-sphere errors are summed afterwards in pixel order, so the result is
+ * bit-identical for any thread count. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "render/render_internal.h"
+
+#define RD_SPHERE_RADIUS 0.9 /* of the half cell */
+
+void ss_render_options_default(ss_render_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->size = 288;
+    opt->cols = 6;
+    opt->materials = SS_RENDER_METAL | SS_RENDER_DIELECTRIC | SS_RENDER_SHEEN;
+    opt->samples = 256;
+    opt->seed = 1;
+}
+
+const char *ss_render_material_name(int material)
+{
+    switch (material) {
+    case SS_RENDER_METAL: return "metal";
+    case SS_RENDER_DIELECTRIC: return "dielectric";
+    case SS_RENDER_SHEEN: return "sheen";
+    }
+    return "unknown";
+}
+
+typedef struct render_job {
+    const ss_render_set *set;
+    const ss_render_options *opt;
+    ss_render_result *res;
+    const rd_env *env;
+    int row_kind[3];
+    int width, height;
+    int lut_a, lut_b, lut_charlie; /* channel indices; lut_a < 0: layout stores B and A + B */
+} render_job;
+
+static void specular_ab(const render_job *j, const float t[4], double *a, double *b)
+{
+    if (j->set->lut_opt.layout == SS_LUT_KARIS) {
+        *a = t[j->lut_a];
+        *b = t[j->lut_b];
+    } else { /* multiscatter and hdrp: R = B, G = A + B */
+        *b = t[0];
+        *a = t[1] - t[0];
+    }
+}
+
+/* The real-time shader: every lookup as a GPU would make it (render.h, docs/shading.md). */
+static void shade_split(const render_job *j, int kind, double r, const double n[3], float out[3])
+{
+    const ss_render_set *s = j->set;
+    rd_material m;
+    rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
+    double nv = n[2];
+    float refl[3] = {(float)(2.0 * nv * n[0]), (float)(2.0 * nv * n[1]), (float)(2.0 * nv * n[2] - 1.0)};
+    double nvc = nv < 1e-4 ? 1e-4 : nv > 1.0 ? 1.0 : nv;
+    float t[4], ld[4];
+    rd_lut_sample(&s->lut, &s->lut_opt, nvc, r, t);
+    double rgb[3] = {0, 0, 0};
+    if (kind == SS_RENDER_SHEEN) {
+        float nf[3] = {(float)n[0], (float)n[1], (float)n[2]};
+        ss_cubemap_sample_trilinear(&s->charlie, (float)rd_lod_from_roughness(s->charlie_mapping, r, s->charlie.levels),
+                                    j->opt->sheen_at_normal ? nf : refl, ld);
+        for (int c = 0; c < 3; c++)
+            rgb[c] = m.sheen[c] * ld[c] * t[j->lut_charlie];
+    } else {
+        if (j->opt->dominant_direction) { /* Filament: mix(R, n, alpha^2), alpha = r^2 */
+            double a2 = r * r * r * r, d[3], len = 0.0;
+            for (int c = 0; c < 3; c++) {
+                d[c] = refl[c] + (n[c] - refl[c]) * a2;
+                len += d[c] * d[c];
+            }
+            len = sqrt(len);
+            for (int c = 0; c < 3; c++)
+                refl[c] = (float)(d[c] / len);
+        }
+        ss_cubemap_sample_trilinear(&s->ggx, (float)rd_lod_from_roughness(s->ggx_mapping, r, s->ggx.levels), refl, ld);
+        double a, b;
+        specular_ab(j, t, &a, &b);
+        for (int c = 0; c < 3; c++)
+            rgb[c] = ld[c] * (m.f0[c] * a + m.f90 * b);
+        if (kind == SS_RENDER_DIELECTRIC) {
+            double e[3];
+            ss_sh_eval(&s->sh, n, e);
+            for (int c = 0; c < 3; c++)
+                rgb[c] += m.albedo[c] * (e[c] > 0.0 ? e[c] : 0.0) / M_PI;
+        }
+    }
+    for (int c = 0; c < 3; c++)
+        out[c] = (float)rgb[c];
+}
+
+/* Duff et al. 2017 orthonormal basis around n. */
+static void onb(const double n[3], double t[3], double b[3])
+{
+    double sign = copysign(1.0, n[2]), a = -1.0 / (sign + n[2]), bb = n[0] * n[1] * a;
+    t[0] = 1.0 + sign * n[0] * n[0] * a;
+    t[1] = sign * bb;
+    t[2] = -sign * n[0];
+    b[0] = bb;
+    b[1] = sign + n[1] * n[1] * a;
+    b[2] = -n[1];
+}
+
+static void radiance(const ss_cubemap *cm, const double d[3], double out[3])
+{
+    float f[3] = {(float)d[0], (float)d[1], (float)d[2]}, p[4];
+    ss_cubemap_sample_bilinear(cm, 0, f, p);
+    for (int c = 0; c < 3; c++)
+        out[c] = p[c];
+}
+
+/* Ground truth by MIS (balance heuristic over every strategy with its sample count), as two
+ * independent halves whose mean is the estimate; half their difference in luminance goes to
+ * *noise: its mean over a sphere is the mean absolute deviation of the estimate. */
+static void shade_truth(const render_job *j, int kind, double r, const double n[3], uint64_t pixel, float out[3],
+                        float *noise)
+{
+    const ss_render_set *s = j->set;
+    rd_material m;
+    rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
+    double t[3], b[3];
+    onb(n, t, b);
+    double v[3] = {t[2], b[2], n[2]}; /* the world view vector +Z in the local frame */
+    int nstrat = rd_strategy_count(&m);
+    double half[2][3] = {{0, 0, 0}, {0, 0, 0}};
+    for (int hh = 0; hh < 2; hh++) {
+        int ns = hh == 0 ? (j->opt->samples + 1) / 2 : j->opt->samples / 2;
+        if (ns == 0)
+            continue;
+        int count[2] = {nstrat == 2 ? (ns + 1) / 2 : ns, nstrat == 2 ? ns / 2 : 0};
+        rd_rng rng;
+        rd_rng_seed(&rng, j->opt->seed, pixel, (uint64_t)(2 * kind + hh));
+        double *sum = half[hh];
+        for (int i = 0; i < 2 * ns; i++) {
+            double u1 = rd_rng_uniform(&rng), u2 = rd_rng_uniform(&rng), u3 = rd_rng_uniform(&rng);
+            double l[3], w[3], pe;
+            if (i < ns) { /* BRDF strategies, in turn */
+                int st = nstrat == 2 ? (i & 1) : 0;
+                if (!rd_brdf_sample(&m, st, v, u1, u2, l))
+                    continue;
+                for (int c = 0; c < 3; c++)
+                    w[c] = l[0] * t[c] + l[1] * b[c] + l[2] * n[c];
+                pe = rd_env_pdf(j->env, w);
+            } else {
+                rd_env_sample(j->env, u1, u2, u3, w, &pe);
+                l[0] = w[0] * t[0] + w[1] * t[1] + w[2] * t[2];
+                l[1] = w[0] * b[0] + w[1] * b[1] + w[2] * b[2];
+                l[2] = w[0] * n[0] + w[1] * n[1] + w[2] * n[2];
+                if (!(l[2] > 0.0))
+                    continue;
+            }
+            double den = ns * pe;
+            for (int k = 0; k < nstrat; k++)
+                den += count[k] * rd_brdf_pdf(&m, k, v, l);
+            if (!(den > 0.0))
+                continue;
+            double f[3], li[3];
+            rd_brdf_cos(&m, v, l, f);
+            radiance(&s->source, w, li);
+            for (int c = 0; c < 3; c++)
+                sum[c] += f[c] * li[c] / den;
+        }
+    }
+    if (j->opt->samples == 1) { /* one half only */
+        for (int c = 0; c < 3; c++)
+            out[c] = (float)half[0][c];
+        *noise = 0.0f;
+        return;
+    }
+    for (int c = 0; c < 3; c++)
+        out[c] = (float)(0.5 * (half[0][c] + half[1][c]));
+    double y0 = 0.2126 * half[0][0] + 0.7152 * half[0][1] + 0.0722 * half[0][2];
+    double y1 = 0.2126 * half[1][0] + 0.7152 * half[1][1] + 0.0722 * half[1][2];
+    *noise = (float)(0.5 * fabs(y0 - y1));
+}
+
+static void render_row(void *ctx, int y)
+{
+    const render_job *j = ctx;
+    const ss_render_result *res = j->res;
+    int cell = res->cell;
+    int row = y / cell;
+    double cy = ((y % cell) + 0.5) / cell * 2.0 - 1.0;
+    for (int x = 0; x < j->width; x++) {
+        int col = x / cell;
+        double cx = ((x % cell) + 0.5) / cell * 2.0 - 1.0;
+        double sx = cx / RD_SPHERE_RADIUS, sy = cy / RD_SPHERE_RADIUS, q = sx * sx + sy * sy;
+        float *ps = res->split.data + ((size_t)y * j->width + x) * 4;
+        float *pt = res->truth.data + ((size_t)y * j->width + x) * 4;
+        if (q >= 1.0) { /* background: a 90-degree pinhole over the panel */
+            double d[3] = {(2.0 * (x + 0.5) / j->width - 1.0), -(2.0 * (y + 0.5) / j->height - 1.0) * j->height / j->width, -1.0};
+            double li[3];
+            radiance(&j->set->source, d, li);
+            for (int c = 0; c < 3; c++)
+                ps[c] = pt[c] = (float)li[c];
+            ps[3] = pt[3] = 0.0f;
+            continue;
+        }
+        double n[3] = {sx, -sy, sqrt(1.0 - q)};
+        int kind = j->row_kind[row];
+        double r = (double)col / (res->cols - 1);
+        shade_split(j, kind, r, n, ps);
+        shade_truth(j, kind, r, n, (uint64_t)y * (uint64_t)j->width + (uint64_t)x, pt,
+                    res->noise.data + (size_t)y * j->width + x);
+        ps[3] = pt[3] = 1.0f;
+    }
+}
+
+static double luminance(const float *p)
+{
+    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
+
+ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_render_result *res, ss_error *err)
+{
+    memset(res, 0, sizeof *res);
+    if (!set || !opt)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: missing set or options");
+    if (opt->cols < 2 || opt->cols > SS_RENDER_MAX_COLS)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d columns outside 2..%d", opt->cols, SS_RENDER_MAX_COLS);
+    if (opt->size < 8 * opt->cols || opt->size > 4096)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: panel width %d outside %d..4096", opt->size, 8 * opt->cols);
+    if (opt->samples < 1 || opt->samples > 1 << 20)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d samples outside 1..%d", opt->samples, 1 << 20);
+    if (!set->source.data || !set->ggx.data || !set->lut.data || set->lut.width < 2 || set->lut.height < 2)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: incomplete split-sum set");
+    render_job j = {.set = set, .opt = opt, .res = res};
+    int rows = 0;
+    for (int k = 0; k < 3; k++) {
+        int kind = 1 << k;
+        if (!(opt->materials & (unsigned)kind))
+            continue;
+        if (kind == SS_RENDER_SHEEN && (!set->charlie.data || rd_lut_channel(&set->lut_opt, "charlie") < 0))
+            return ss_error_set(err, SS_ERR_INVALID_ARG, "render: sheen needs a Charlie cube and a Charlie table channel");
+        j.row_kind[rows++] = kind;
+    }
+    if (rows == 0)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: no materials selected");
+    j.lut_charlie = rd_lut_channel(&set->lut_opt, "charlie");
+    j.lut_a = rd_lut_channel(&set->lut_opt, "A");
+    j.lut_b = rd_lut_channel(&set->lut_opt, "B");
+    if (set->lut_opt.layout == SS_LUT_KARIS ? (j.lut_a < 0 || j.lut_b < 0)
+                                            : rd_lut_channel(&set->lut_opt, "A+B") != 1 || j.lut_b != 0)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: the FGD table has no GGX channels");
+    if (set->lut.channels < ss_lut_channel_count(&set->lut_opt))
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: the FGD table has %d channels, its metadata %d",
+                            set->lut.channels, ss_lut_channel_count(&set->lut_opt));
+
+    res->rows = rows;
+    res->cols = opt->cols;
+    res->cell = opt->size / opt->cols;
+    j.width = res->cell * res->cols;
+    j.height = res->cell * rows;
+    ss_status st = ss_image_alloc(&res->split, j.width, j.height, 4, err);
+    if (st == SS_OK)
+        st = ss_image_alloc(&res->truth, j.width, j.height, 4, err);
+    if (st == SS_OK)
+        st = ss_image_alloc(&res->noise, j.width, j.height, 1, err);
+    rd_env env = {0};
+    if (st == SS_OK)
+        st = rd_env_build(&set->source, &env, err);
+    if (st != SS_OK) {
+        ss_render_result_free(res);
+        return st;
+    }
+    j.env = &env;
+    ss_parallel_for(opt->executor, opt->threads, j.height, render_row, &j);
+    rd_env_free(&env);
+
+    res->spheres = rows * res->cols;
+    double sum_abs[3 * SS_RENDER_MAX_COLS] = {0}, sum_s[3 * SS_RENDER_MAX_COLS] = {0}, sum_t[3 * SS_RENDER_MAX_COLS] = {0}, sum_n[3 * SS_RENDER_MAX_COLS] = {0};
+    for (int y = 0; y < j.height; y++)
+        for (int x = 0; x < j.width; x++) {
+            size_t i = ((size_t)y * j.width + x) * 4;
+            if (res->split.data[i + 3] == 0.0f)
+                continue;
+            int k = (y / res->cell) * res->cols + x / res->cell;
+            double ys = luminance(res->split.data + i), yt = luminance(res->truth.data + i);
+            sum_abs[k] += fabs(ys - yt);
+            sum_s[k] += ys;
+            sum_t[k] += yt;
+            sum_n[k] += res->noise.data[(size_t)y * j.width + x];
+            res->sphere[k].pixels++;
+        }
+    for (int k = 0; k < res->spheres; k++) {
+        ss_render_sphere *sp = &res->sphere[k];
+        sp->material = j.row_kind[k / res->cols];
+        sp->roughness = (double)(k % res->cols) / (res->cols - 1);
+        sp->rel_l1 = sum_t[k] > 0.0 ? sum_abs[k] / sum_t[k] : 0.0;
+        sp->rel_mean = sum_t[k] > 0.0 ? (sum_s[k] - sum_t[k]) / sum_t[k] : 0.0;
+        sp->truth_noise = sum_t[k] > 0.0 ? sum_n[k] / sum_t[k] : 0.0;
+    }
+    return SS_OK;
+}
+
+void ss_render_result_free(ss_render_result *res)
+{
+    if (!res)
+        return;
+    ss_image_free(&res->split);
+    ss_image_free(&res->truth);
+    ss_image_free(&res->noise);
+}

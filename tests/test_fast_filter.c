@@ -1,0 +1,122 @@
+/* The fast filter (fastfilter.h): accuracy against ss_reference, bit-identical output for any
+ * thread count and any slicing of the jobs, caller memory, an engine executor, argument errors. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "splitsum/splitsum.h"
+#include "testutil.h"
+
+static void serial_executor(void *user, int count, ss_job_fn job, void *ctx)
+{
+    int *calls = user;
+    ++*calls;
+    for (int i = count - 1; i >= 0; i--) /* any order must give the same result */
+        job(ctx, i);
+}
+
+static int same(const ss_cubemap *a, const ss_cubemap *b)
+{
+    return memcmp(a->data, b->data, ss_cubemap_bytes(a->size, a->levels)) == 0;
+}
+
+int main(void)
+{
+    ss_error err;
+    ss_cubemap src, ref, out;
+    const int size = getenv("SS_SANITIZED") || getenv("SS_VALGRIND") ? 16 : 32;
+    CHECK(ss_builtin_sky(size, &src, &err) == SS_OK);
+
+    ss_prefilter_options opt;
+    ss_prefilter_options_default(&opt);
+    opt.size = size;
+    opt.threads = 2;
+    CHECK(ss_reference(&src, &opt, &ref, &err) == SS_OK);
+    opt.method = SS_METHOD_FAST;
+    CHECK(ss_prefilter(&src, &opt, &out, &err) == SS_OK);
+    CHECK(out.levels == ref.levels);
+    /* The accuracy the method is built for (docs/fast.md): rel_l1 and energy per level. */
+    for (int k = 0; k < out.levels; k++) {
+        ss_level_metrics m;
+        CHECK(ss_compare_level(&out, &ref, k, &m, &err) == SS_OK);
+        CHECK_MSG(m.rel_l1 < 0.01, "level %d rel_l1 %g", k, m.rel_l1);
+        CHECK_MSG(fabs(m.energy / m.energy_ref - 1) < 0.005, "level %d energy %g vs %g", k, m.energy, m.energy_ref);
+    }
+
+    /* A reusable context into caller memory: threads 1, 2, an engine executor in reverse
+     * order, and one job at a time (as an engine spreads a probe over frames) all agree. */
+    ss_fast_filter_desc d;
+    ss_fast_filter_desc_default(&d, size);
+    ss_fast_filter *f = NULL;
+    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_OK);
+    if (f) {
+        ss_cubemap a, b;
+        CHECK(ss_cubemap_alloc(&a, size, 0, &err) == SS_OK);
+        size_t bytes = ss_cubemap_bytes(size, a.levels);
+        float *mem = malloc(bytes);
+        b = a;
+        b.data = NULL;
+        for (int k = 0, off = 0; k < a.levels; k++) {
+            int w = ss_level_size(size, k);
+            b.level[k] = mem + off;
+            off += 6 * w * w * 4;
+        }
+        CHECK(ss_fast_filter_run(f, &src, &a, 1, NULL, &err) == SS_OK);
+        CHECK(same(&a, &out)); /* the one-shot ss_prefilter path gives the same bits */
+        CHECK(ss_fast_filter_run(f, &src, &b, 2, NULL, &err) == SS_OK);
+        CHECK(memcmp(a.data, mem, bytes) == 0);
+        memset(mem, 0, bytes);
+        int calls = 0;
+        ss_executor ex = {serial_executor, &calls};
+        CHECK(ss_fast_filter_run(f, &src, &b, 0, &ex, &err) == SS_OK);
+        CHECK(calls == 2);
+        CHECK(memcmp(a.data, mem, bytes) == 0);
+        memset(mem, 0, bytes);
+        for (int j = 0; j < ss_fast_filter_jobs(f, 0); j++)
+            ss_fast_filter_run_job(f, &src, &b, 0, j);
+        int n = ss_fast_filter_jobs(f, 1), covered = 0;
+        for (int j = n - 1; j >= 0; j--) {
+            int level, face, y0, y1;
+            ss_fast_filter_job_info(f, j, &level, &face, &y0, &y1);
+            covered += (y1 - y0) * ss_level_size(size, level);
+            ss_fast_filter_run_job(f, &src, &b, 1, j);
+        }
+        CHECK(memcmp(a.data, mem, bytes) == 0);
+        int texels = 0;
+        for (int k = 0; k < a.levels; k++)
+            texels += ss_level_size(size, k) * ss_level_size(size, k);
+        CHECK(covered == 6 * texels);
+        CHECK(ss_fast_filter_weights(f) > 0 && ss_fast_filter_bytes(f) > ss_fast_filter_weights(f));
+        CHECK_NEAR(ss_fast_filter_roughness(f, a.levels - 1), 1.0, 1e-12);
+
+        /* Wrong shapes are refused with a message, never touched. */
+        ss_cubemap small;
+        CHECK(ss_cubemap_alloc(&small, size / 2, 0, &err) == SS_OK);
+        CHECK(ss_fast_filter_run(f, &small, &a, 1, NULL, &err) == SS_ERR_INVALID_ARG);
+        CHECK(strstr(err.message, "source") != NULL);
+        CHECK(ss_fast_filter_run(f, &src, &small, 1, NULL, &err) == SS_ERR_INVALID_ARG);
+        ss_cubemap_free(&small);
+        free(mem);
+        ss_cubemap_free(&a);
+        ss_fast_filter_destroy(f);
+    }
+
+    /* A source twice the output size: level 0 is its exact area average. */
+    d.source_size = size;
+    d.size = size / 2;
+    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_OK);
+    ss_fast_filter_destroy(f);
+    d.size = size - 1;
+    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);
+    CHECK(f == NULL && strstr(err.message, "power of two") != NULL);
+    d.size = size;
+    d.levels = 99;
+    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);
+    ss_cubemap_free(&out);
+    opt.lobe = SS_LOBE_CHARLIE;
+    CHECK(ss_prefilter(&src, &opt, &out, &err) == SS_ERR_INVALID_ARG);
+
+    ss_cubemap_free(&ref);
+    ss_cubemap_free(&src);
+    return test_finish("test_fast_filter");
+}

@@ -1,0 +1,89 @@
+#!/bin/bash
+# splitsum render on the built-in sky at a small size, from the environment and from a bake:
+# the PNG (three panels) and the JSON exist, every error is finite, the metal mirror sphere
+# matches its ground truth closely while the rough spheres do not (the errors are measured, not
+# all zero), a white furnace gives no bias, output is identical for 1 and 2 threads, and bad
+# inputs fail with exit != 0 and leave no output file.
+set -u
+: "${SPLITSUM:?}" "${SS_TEST_TMP:?}"
+out="$SS_TEST_TMP/test_render"
+rm -rf "$out"
+mkdir -p "$out"
+fail=0
+check() { if ! eval "$1"; then echo "FAIL: $1"; fail=1; fi; }
+command -v python3 > /dev/null || { echo "test_render: python3 needed to read the JSON; skipped"; exit 77; }
+size=96 samples=64 env=32 lut=32
+[ "${SS_SANITIZED:-0}" = 1 ] && size=48 samples=16 env=16 lut=16
+
+"$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/a.png" --json "$out/a.json" --size $size --samples $samples \
+    --threads 1 > "$out/a.log" 2>&1
+rc=$?
+check "[ $rc -eq 0 ]"
+[ $rc -eq 0 ] || cat "$out/a.log"
+check "[ -s '$out/a.png' ] && head -c 8 '$out/a.png' | od -An -c | grep -q 'P   N   G'"
+check "grep -q '^metal' '$out/a.log'"
+# PNG width = 3 panels + 2 gaps of 4 pixels; height = 3 rows of cells
+check "python3 -c 'import struct,sys; d=open(sys.argv[1],\"rb\").read(24); w,h=struct.unpack(\">II\",d[16:24]); c=$size//6; sys.exit(0 if (w,h)==(3*6*c+8,3*c) else 1)' '$out/a.png'"
+cat > "$out/check.py" <<'PY'
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+s = d["spheres"]
+assert len(s) == 18, len(s)
+for e in s:
+    for k in ("rel_l1", "rel_mean", "truth_noise"):
+        assert math.isfinite(e[k]) and e[k] >= (-1.0 if k == "rel_mean" else 0.0), e
+    assert e["pixels"] > 0, e
+metal = [e for e in s if e["material"] == "metal"]
+assert metal[0]["roughness"] == 0.0 and metal[0]["rel_l1"] < 0.02, metal[0]   # mirror: same lookup both sides
+assert max(e["rel_l1"] for e in s) > 0.02, "every error near zero: the truth is not independent"
+if sys.argv[2] == "sky":  # the split-sum's known loss on rough metal (lobe fetched around R)
+    assert metal[-1]["rel_mean"] < -0.05, metal[-1]
+else:                     # white furnace: split-sum and truth agree in the mean
+    for e in s:
+        if e["material"] != "sheen" or e["roughness"] > 0:
+            assert abs(e["rel_mean"]) < 0.03 + 0.5 * e["truth_noise"], e  # heavy-tailed sheen noise at few samples
+PY
+check "python3 '$out/check.py' '$out/a.json' sky"
+
+# bit-identical for another thread count
+"$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/b.png" --json "$out/b.json" --size $size --samples $samples \
+    --threads 2 > /dev/null 2>&1
+check "cmp -s '$out/a.png' '$out/b.png'"
+check "diff <(grep -v seconds '$out/a.json') <(grep -v seconds '$out/b.json') > /dev/null"
+
+# Filament's dominant direction removes most of the rough-metal loss (measured, docs/render.md)
+"$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/d.png" --json "$out/d.json" --size $size --samples $samples \
+    --materials metal --dominant-direction > /dev/null 2>&1
+check "python3 -c 'import json,sys; a=json.load(open(sys.argv[1]))[\"spheres\"][5]; d=json.load(open(sys.argv[2]))[\"spheres\"][5]; sys.exit(0 if abs(d[\"rel_mean\"]) < 0.5 * abs(a[\"rel_mean\"]) else 1)' '$out/a.json' '$out/d.json'"
+
+# a white furnace (constant radiance 1, written as a flat RGBE .hdr)
+python3 - "$out/white.hdr" <<'PY'
+import sys
+w, h = 32, 16
+with open(sys.argv[1], "wb") as f:
+    f.write(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y %d +X %d\n" % (h, w))
+    f.write(bytes([128, 128, 128, 129]) * (w * h))
+PY
+"$SPLITSUM" render "$out/white.hdr" --env-size 8 --lut-size $lut -o "$out/w.png" --json "$out/w.json" --size $size \
+    --samples $samples > /dev/null 2>&1
+check "[ -s '$out/w.png' ] && python3 '$out/check.py' '$out/w.json' white"
+
+# from a bake folder
+"$SPLITSUM" bake -o "$out/bake" --size 16 --lut-size $lut --quiet > /dev/null 2>&1
+"$SPLITSUM" render "$out/bake" -o "$out/c.png" --json "$out/c.json" --size 48 --samples 16 > "$out/c.log" 2>&1
+rc=$?
+check "[ $rc -eq 0 ] && [ -s '$out/c.png' ] && grep -q '\"spheres\"' '$out/c.json'"
+[ $rc -eq 0 ] || cat "$out/c.log"
+
+# bad inputs: nonzero exit, no output
+"$SPLITSUM" render "$out/missing.hdr" -o "$out/bad.png" --json "$out/bad.json" > /dev/null 2>&1
+check "[ $? -ne 0 ] && [ ! -e '$out/bad.png' ] && [ ! -e '$out/bad.json' ]"
+mkdir -p "$out/brokenbake" && echo '{"files": []}' > "$out/brokenbake/manifest.json"
+"$SPLITSUM" render "$out/brokenbake" -o "$out/bad2.png" > /dev/null 2>&1
+check "[ $? -ne 0 ] && [ ! -e '$out/bad2.png' ]"
+"$SPLITSUM" render builtin:sky -o "$out/bad3.png" --materials chrome > /dev/null 2>&1
+check "[ $? -eq 2 ] && [ ! -e '$out/bad3.png' ]"
+"$SPLITSUM" render builtin:sky > /dev/null 2>&1
+check "[ $? -eq 2 ]"
+
+exit $fail
