@@ -23,6 +23,8 @@ static void usage(FILE *out)
           "  --levels K          number of levels (default: down to 1x1; hdrp: 7)\n"
           "  --weight W          karis (D n.l) | hdrp (D V n.l)\n"
           "  --method M          default | convolve | brdf | env | mis | reference | fast\n"
+          "                      (default: fast for GGX karis where the source is the output\n"
+          "                      x 2^k and the output <= 256, else convolve)\n"
           "                      (fast: precomputed sparse weights, GGX karis, ~1 % rel_l1;\n"
           "                      source face = output face x 2^k; see docs/fast.md)\n"
           "  --samples N|auto    samples per texel for brdf/env/mis (auto: per level)\n"

@@ -1,11 +1,56 @@
-/* The fast filter (fastfilter.h): accuracy against ss_reference, bit-identical output for any
- * thread count and any slicing of the jobs, caller memory, an engine executor, argument errors. */
-#include <math.h>
-#include <stdlib.h>
-#include <string.h>
+/* The fast filter (fastfilter.h): the reference's properties (constant, single texel,
+ * band-limited environment, rotation, determinism) with tolerances set by measurement,
+ * accuracy against ss_reference on the built-in sky and a real map, bit-identical output for
+ * any thread count and any slicing of the jobs, caller memory, an engine executor, argument
+ * errors. */
+#include "prefilter_checks.h"
 
 #include "splitsum/splitsum.h"
-#include "testutil.h"
+
+static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt, ss_cubemap *out, ss_error *err)
+{
+    ss_prefilter_options o = *opt;
+    o.method = SS_METHOD_FAST;
+    return ss_prefilter(src, &o, out, err);
+}
+
+/* pmndrs_studio (small bright lights): rel_l1 <= 1 % per level, energy within 0.5 %, seam
+ * <= 5 against ss_reference (measured 4.07 at 64 from 64 with rel_l1 1.3e-3: the score is a
+ * ratio of error steps, blind to their size; the seed's bug scores 15-30). */
+static void check_real_map(int small)
+{
+    char buf[4096];
+    const char *path = test_data_path("env/rgbe/pmndrs_studio_512.hdr", buf, sizeof buf);
+    if (!path)
+        return;
+    ss_load_options lo;
+    ss_load_options_default(&lo);
+    lo.face_size = small ? 32 : 64;
+    ss_cubemap src, ref, out;
+    ss_error err;
+    if (ss_load_environment(path, &lo, &src, NULL, &err) != SS_OK) {
+        CHECK_MSG(0, "%s", err.message);
+        return;
+    }
+    ss_prefilter_options o;
+    pc_options(&o, small ? 16 : 64, 0, SS_METHOD_FAST);
+    CHECK(ss_reference(&src, &o, &ref, &err) == SS_OK);
+    CHECK(ss_prefilter(&src, &o, &out, &err) == SS_OK);
+    for (int k = 1; k < out.levels; k++) {
+        ss_level_metrics m;
+        CHECK(ss_compare_level(&out, &ref, k, &m, &err) == SS_OK);
+        printf("real map level %d: rel_l1 %.5f energy %.5f (ref %.5f) seam %.2f\n", k, m.rel_l1, m.energy, m.energy_ref,
+               m.seam.score);
+        CHECK_MSG(m.rel_l1 <= 0.01, "level %d rel_l1 %.4f", k, m.rel_l1);
+        CHECK_MSG(fabs(m.energy / m.energy_ref - 1) <= 0.005, "level %d energy %.5f vs %.5f", k, m.energy,
+                  m.energy_ref);
+        if (m.width >= SS_SEAM_MIN_WIDTH)
+            CHECK_MSG(m.seam.score <= 5.0, "level %d seam %.2f", k, m.seam.score);
+    }
+    ss_cubemap_free(&src);
+    ss_cubemap_free(&ref);
+    ss_cubemap_free(&out);
+}
 
 static void serial_executor(void *user, int count, ss_job_fn job, void *ctx)
 {
@@ -22,6 +67,18 @@ static int same(const ss_cubemap *a, const ss_cubemap *b)
 
 int main(void)
 {
+    int small = pc_small();
+    int psrc = small ? 32 : 64, pout = small ? 8 : 16;
+    pc_check_constant(run_fast, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 1e-5);
+    /* One lit texel inside a coarse node is weighted at its centroid with its second moment
+     * instead of its exact integral: measured worst 4.8e-3 relative, at 2-4 alpha from it. */
+    pc_check_single_texel(run_fast, SS_METHOD_FAST, psrc, pout, 1e-2);
+    pc_check_sh(run_fast, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 3e-3);
+    pc_check_rotation(run_fast, SS_METHOD_FAST, psrc, pout, 2e-2, 2e-3);
+    pc_check_determinism(run_fast, SS_METHOD_FAST, psrc, pout);
+    pc_check_cancel(run_fast, SS_METHOD_FAST, psrc, pout);
+    check_real_map(small);
+
     ss_error err;
     ss_cubemap src, ref, out;
     const int size = getenv("SS_SANITIZED") || getenv("SS_VALGRIND") ? 16 : 32;
@@ -90,12 +147,12 @@ int main(void)
         CHECK_NEAR(ss_fast_filter_roughness(f, a.levels - 1), 1.0, 1e-12);
 
         /* Wrong shapes are refused with a message, never touched. */
-        ss_cubemap small;
-        CHECK(ss_cubemap_alloc(&small, size / 2, 0, &err) == SS_OK);
-        CHECK(ss_fast_filter_run(f, &small, &a, 1, NULL, &err) == SS_ERR_INVALID_ARG);
+        ss_cubemap half;
+        CHECK(ss_cubemap_alloc(&half, size / 2, 0, &err) == SS_OK);
+        CHECK(ss_fast_filter_run(f, &half, &a, 1, NULL, &err) == SS_ERR_INVALID_ARG);
         CHECK(strstr(err.message, "source") != NULL);
-        CHECK(ss_fast_filter_run(f, &src, &small, 1, NULL, &err) == SS_ERR_INVALID_ARG);
-        ss_cubemap_free(&small);
+        CHECK(ss_fast_filter_run(f, &src, &half, 1, NULL, &err) == SS_ERR_INVALID_ARG);
+        ss_cubemap_free(&half);
         free(mem);
         ss_cubemap_free(&a);
         ss_fast_filter_destroy(f);

@@ -9,6 +9,7 @@
 
 #include "filter/lobe.h"
 #include "splitsum/io.h"
+#include "splitsum/metrics.h"
 #include "splitsum/prefilter.h"
 #include "splitsum/sh.h"
 #include "testutil.h"
@@ -204,5 +205,43 @@ int main(void)
     if (st2 == SS_OK)
         ss_cubemap_free(&ref);
     ss_cubemap_free(&src);
+
+    /* No seam in Charlie level 1 (32 wide, r = 1/6, a cut per texel): the convolve cut of every
+     * face's last row and column was centred half a texel off (measured before the fix: seam
+     * 6.2 at the last row of -Z; after: 2.7; GGX's default scores <= 3.4). A 64 source keeps
+     * this to a few seconds; skipped under the sanitizers. */
+    if (!small && test_data_path("env/rgbe/blender_sunrise_1k.hdr", path, sizeof path)) {
+        lo.face_size = 64;
+        st = ss_load_environment(path, &lo, &src, NULL, &err);
+        CHECK_MSG(st == SS_OK, "%s", err.message);
+        if (st != SS_OK)
+            return test_finish("test_lobes");
+        ss_prefilter_options_default(&o);
+        o.lobe = SS_LOBE_CHARLIE;
+        o.size = 64;
+        st = ss_prefilter(&src, &o, &def, &err);
+        CHECK_MSG(st == SS_OK, "charlie prefilter: %s", err.message);
+        st2 = ss_reference(&src, &o, &ref, &err);
+        CHECK_MSG(st2 == SS_OK, "charlie reference: %s", err.message);
+        if (st == SS_OK && st2 == SS_OK) {
+            for (int k = 1; k < def.levels; k++) {
+                ss_level_metrics m;
+                CHECK(ss_compare_level(&def, &ref, k, &m, &err) == SS_OK);
+                CHECK_MSG(m.rel_l1 <= 1e-3, "charlie 64 level %d rel_l1 %.2e", k, m.rel_l1);
+                CHECK_MSG(fabs(m.energy / m.energy_ref - 1.0) <= 0.005, "charlie 64 level %d energy %.4f vs %.4f", k,
+                          m.energy, m.energy_ref);
+                if (k == 1) {
+                    printf("charlie 64 from 64, level 1: rel_l1 %.2e, seam %.2f (%s %s %d)\n", m.rel_l1, m.seam.score,
+                           ss_face_name(m.seam.face), m.seam.axis == SS_SEAM_COLUMNS ? "col" : "row", m.seam.index);
+                    CHECK_MSG(m.seam.score <= 3.0, "charlie level 1 seam %.2f", m.seam.score);
+                }
+            }
+        }
+        if (st == SS_OK)
+            ss_cubemap_free(&def);
+        if (st2 == SS_OK)
+            ss_cubemap_free(&ref);
+        ss_cubemap_free(&src);
+    }
     return test_finish("test_lobes");
 }

@@ -43,6 +43,7 @@ typedef struct ss_fast_filter_desc {
                           0 = the default (SS_FAST_FILTER_TOLERANCE) */
     int threads;       /* for building the tables: <= 0 all CPUs */
     const ss_executor *executor; /* or an engine's job system for the set-up */
+    volatile const int *cancel;  /* polled during the set-up: nonzero stops it (SS_ERR_INTERRUPTED) */
 } ss_fast_filter_desc;
 
 /* Measured with bench/bench_convolve_accuracy --method fast: see docs/fast.md. */

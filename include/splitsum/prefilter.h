@@ -44,7 +44,8 @@ typedef enum ss_mapping {
 typedef enum ss_weight { SS_WEIGHT_KARIS = 0, SS_WEIGHT_HDRP } ss_weight;
 
 typedef enum ss_method {
-    SS_METHOD_DEFAULT = 0, /* the most accurate per unit of time (currently: convolve) */
+    SS_METHOD_DEFAULT = 0, /* the most accurate per unit of time: fast where it applies (GGX, karis,
+                              source = output x 2^k, output <= 256), else convolve */
     SS_METHOD_CONVOLVE,    /* deterministic: exact weights over an adaptive cut of the source pyramid */
     SS_METHOD_BRDF,        /* BRDF importance sampling + filtered importance sampling */
     SS_METHOD_ENV,         /* environment-map importance sampling */
@@ -95,7 +96,7 @@ typedef struct ss_prefilter_options {
     int fis_average_omega; /* HDRP: average texel solid angle, no cube-distortion correction */
     int horizon_reject;   /* HDRP: sample the whole lobe and replace below-horizon samples
                              (0: sample only above the horizon, none wasted) */
-    double tolerance;     /* convolve: relative accuracy knob (0: default) */
+    double tolerance;     /* convolve: relative accuracy knob; fast: scales its cut tolerances (0: default) */
     uint32_t seed;
     int threads;          /* <= 0: all CPUs */
     const ss_executor *executor; /* an engine's job system, or NULL */

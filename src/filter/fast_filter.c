@@ -1,7 +1,6 @@
 /* The fast filter context (fastfilter.h): tables, the cube rotations that map face 0's table
  * onto the other faces, the in-context source pyramid, and the jobs. */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -14,17 +13,22 @@
 typedef float v4f __attribute__((vector_size(16)));
 typedef int v4i __attribute__((vector_size(16)));
 
-/* ss_ggx_node_weight (texel_sum.h) on 4 lanes; the clamps as masks. */
-static inline v4f ggx_node_weight4(float k1, v4f e, v4f m)
+typedef float v8f __attribute__((vector_size(32)));
+typedef int v8i __attribute__((vector_size(32)));
+
+/* ss_ggx_node_weight (texel_sum.h) on 8 lanes; the clamps as masks. Without AVX the compiler
+ * splits the lanes into two SSE halves. */
+static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, v8f *out)
 {
-    const v4f one = {1, 1, 1, 1}, zero = {0, 0, 0, 0};
-    v4f c = one - 0.5f * e;
-    v4f iu = one / (one + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
-    v4f we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
-    v4f wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
-    v4f w = c * iu2 + 0.25f * m * (4.0f * e * (one - 0.25f * e) * wee + 4.0f * c * we);
-    v4i keep = (w > zero) & (c > zero);
-    return (v4f)((v4i)w & keep);
+    v8f e = *pe, m = *pm;
+    const v8f one = {1, 1, 1, 1, 1, 1, 1, 1}, zero = {0, 0, 0, 0, 0, 0, 0, 0};
+    v8f c = one - 0.5f * e;
+    v8f iu = one / (one + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+    v8f we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
+    v8f wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
+    v8f w = c * iu2 + 0.25f * m * (4.0f * e * (one - 0.25f * e) * wee + 4.0f * c * we);
+    v8i keep = (w > zero) & (c > zero);
+    *out = (v8f)((v8i)w & keep);
 }
 
 typedef struct job {
@@ -202,11 +206,10 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
         lv->alpha = ss_lobe_alpha(lv->roughness);
         if (lv->alpha <= 0)
             continue; /* a mirror: the pyramid's area average (run_band) */
-        if ((st = ss_fast_table_build(lv, &tree, f->off, scale, d->threads, d->executor, err)) != SS_OK)
+        if ((st = ss_fast_table_build(lv, &tree, f->off, scale, d->threads, d->executor, d->cancel, err)) != SS_OK)
             goto fail;
         size_t n = lv->start[(size_t)lv->w * lv->w];
         f->weights += n;
-        if (getenv("SS_FAST_DEBUG")) { size_t hist[SS_MAX_LEVELS] = {0}; for (size_t e = 0; e < n; e++) { int p = 0; while (lv->idx[e] >= f->off[p + 1]) p++; hist[p]++; } fprintf(stderr, "level %d w %d alpha %.4f weights %zu (%.1f per texel):", l, lv->w, lv->alpha, n, (double)n / lv->w / lv->w); for (int p = 0; p < f->plevels; p++) fprintf(stderr, " %.1f", (double)hist[p] / lv->w / lv->w); fprintf(stderr, "\n"); }
         f->bytes += n * (sizeof(uint32_t) + sizeof(float)) + ((size_t)lv->w * lv->w) * 3 * sizeof(uint32_t);
     }
     f->lv[0].roughness = ss_level_roughness(d->mapping, 0, f->levels);
@@ -334,6 +337,12 @@ static void pyramid_face(ss_fast_filter *f, const ss_cubemap *src, int face)
     }
 }
 
+/* The gather, compiled for AVX2 and for the baseline, picked at load time (gcc / clang function
+ * multiversioning). AVX2 without FMA does the same IEEE operations per lane, so both give the
+ * same bits. */
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 static void run_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, const job *jb)
 {
     int l = jb->level, w = ss_level_size(f->d.size, l), face = jb->face;
@@ -370,16 +379,19 @@ static void run_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap 
                 memcpy(&L, f->flux0 + 4 * (size_t)(perm ? perm[lv->idx[e]] : lv->idx[e]), sizeof L);
                 acc += lv->s[e] * L;
             }
-            for (; e + 4 <= e2; e += 4) {
-                const float *n[4];
-                for (int i = 0; i < 4; i++)
+            for (; e + 8 <= e2; e += 8) {
+                const float *n[8];
+                v8f cx, cy, cz, m, sw;
+                for (int i = 0; i < 8; i++) {
                     n[i] = node(f, perm ? perm[lv->idx[e + i]] : lv->idx[e + i]);
-                v4f cx = {n[0][4], n[1][4], n[2][4], n[3][4]}, cy = {n[0][5], n[1][5], n[2][5], n[3][5]};
-                v4f cz = {n[0][6], n[1][6], n[2][6], n[3][6]}, m = {n[0][3], n[1][3], n[2][3], n[3][3]}, sw;
+                    m[i] = n[i][3], cx[i] = n[i][4], cy[i] = n[i][5], cz[i] = n[i][6];
+                }
                 memcpy(&sw, lv->s + e, sizeof sw);
-                v4f dx = d[0] - cx, dy = d[1] - cy, dz = d[2] - cz;
-                v4f wt = sw * ggx_node_weight4(k1, dx * dx + dy * dy + dz * dz, m);
-                for (int i = 0; i < 4; i++) {
+                v8f dx = d[0] - cx, dy = d[1] - cy, dz = d[2] - cz;
+                v8f e8 = dx * dx + dy * dy + dz * dz, wt;
+                ggx_node_weight8(k1, &e8, &m, &wt);
+                wt *= sw;
+                for (int i = 0; i < 8; i++) {
                     v4f L;
                     memcpy(&L, n[i], sizeof L);
                     acc += wt[i] * L;

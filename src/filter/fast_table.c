@@ -78,6 +78,7 @@ typedef struct table_ctx {
     uint32_t *count;  /* entries per texel */
     uint32_t *nfixed; /* fixed entries per texel */
     float *inv_den;
+    volatile const int *cancel;
 } table_ctx;
 
 static double angle_to(const double d[3], double x, double y, double z)
@@ -175,6 +176,8 @@ static void row_job(void *vctx, int y)
 {
     table_ctx *c = vctx;
     entries *e = &c->rows[y];
+    if (c->cancel && *c->cancel)
+        return; /* the caller sees the flag */
     for (int x = 0; x < c->w; x++) {
         float fd[3];
         ss_texel_dir(0, x, y, c->w, fd);
@@ -194,7 +197,7 @@ static void row_job(void *vctx, int y)
 }
 
 ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, double scale, int threads,
-                              const ss_executor *ex, ss_error *err)
+                              const ss_executor *ex, volatile const int *cancel, ss_error *err)
 {
     table_ctx *c = calloc(1, sizeof *c);
     int w = lv->w;
@@ -222,7 +225,12 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
         st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the table of a %d level", w);
         goto done;
     }
+    c->cancel = cancel;
     ss_parallel_for(ex, threads, w, row_job, c);
+    if (cancel && *cancel) {
+        st = ss_error_set(err, SS_ERR_INTERRUPTED, "fast filter: interrupted");
+        goto done;
+    }
     size_t total = 0;
     for (int y = 0; y < w; y++) {
         if (c->rows[y].fail) {

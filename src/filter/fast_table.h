@@ -37,9 +37,9 @@ static inline uint32_t ss_fast_pyramid_index(const size_t *off, int p, int w, in
 
 /* Builds lv's table (lv->w, lv->alpha set) over the geometry of tree t, whose level offsets
  * are off. scale multiplies the cut's tolerances (1 = the measured default). Jobs go through
- * ex / threads. */
+ * ex / threads; a nonzero *cancel stops the build with SS_ERR_INTERRUPTED. */
 ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, double scale, int threads,
-                              const ss_executor *ex, ss_error *err);
+                              const ss_executor *ex, volatile const int *cancel, ss_error *err);
 void ss_fast_table_free(ss_fast_level *lv);
 
 #endif

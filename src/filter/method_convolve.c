@@ -43,10 +43,13 @@
  * for 17 % more time; 1.0 gives 3.10 for 32 % more. */
 #define SS_CONVOLVE_EPS 1.5
 #define SS_CONVOLVE_KAPPA 0.05
-/* Charlie's weight vanishes on the axis and peaks off it, so the variation tables bound it
- * less tightly: a smaller tolerance keeps its energy within 0.5 % (measured on pmndrs_studio,
- * tests/test_lobes.c: worst energy error 0.77 % at tolerance 2, 0.13 % at 0.5). */
-#define SS_CONVOLVE_CHARLIE_EPS_SCALE (0.5 / SS_CONVOLVE_EPS) /* an absolute 0.5 */
+/* Charlie's tolerance relative to GGX's. It was 1/3 (an absolute 0.5) while Charlie's nodes
+ * were weighted at their centroids only (worst energy error 0.77 % at tolerance 2, 0.13 % at 0.5
+ * on pmndrs_studio, tests/test_lobes.c). With the second-order node term and the horizon ramp
+ * (texel_sum.c) and the tables on W / (n.l) (build_tables), measured on blender_sunrise, 64 from
+ * 256: tolerance 0.5: worst rel_l1 1.3e-4, 53 s; 1.0: 4.1e-4; 1.5: 7.9e-4 (its 1 x 1 level; the
+ * others <= 3.0e-4), energy within 0.08 %, level-1 seam 2.1, 25 s. */
+#define SS_CONVOLVE_CHARLIE_EPS_SCALE 1.0
 #define BRIGHT 4.0
 
 typedef struct conv_ctx {

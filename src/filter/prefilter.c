@@ -154,6 +154,20 @@ static void copy_unfiltered(const ss_cubemap *src, ss_cubemap *out, int level)
             }
 }
 
+/* The default method is the fast one where it applies and was measured (docs/fast.md): GGX with
+ * karis weighting, a source of the output size times a power of two, outputs up to 256 (its
+ * tables grow 4.5x per doubling: 512 takes ~45 M weights). Elsewhere: convolve. */
+static int fast_applies(const ss_cubemap *src, const ss_prefilter_options *opt, int size)
+{
+    if (opt->lobe != SS_LOBE_GGX || opt->weight != SS_WEIGHT_KARIS || opt->pyramid != SS_PYRAMID_SOLID_ANGLE ||
+        size > 256)
+        return 0;
+    int s = size;
+    while (s < src->size)
+        s *= 2;
+    return s == src->size;
+}
+
 /* The fast method builds its context (the tables) and filters once: for one-shot use. An engine
  * filtering many probes keeps the context (fastfilter.h). */
 static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt, int size, int levels,
@@ -170,12 +184,15 @@ static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt
     d.tolerance = opt->tolerance;
     d.threads = opt->threads;
     d.executor = opt->executor;
+    d.cancel = opt->cancel;
     ss_fast_filter *f;
     ss_status st = ss_fast_filter_create(&d, &f, err);
     if (st != SS_OK)
         return st;
     if ((st = ss_cubemap_alloc(out, size, levels, err)) == SS_OK) {
         st = ss_fast_filter_run(f, src, out, opt->threads, opt->executor, err);
+        if (st == SS_OK && opt->cancel && *opt->cancel)
+            st = ss_error_set(err, SS_ERR_INTERRUPTED, "prefilter: interrupted");
         if (st != SS_OK)
             ss_cubemap_free(out);
     }
@@ -201,7 +218,7 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
         opt->mapping > SS_MAPPING_UE4)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: invalid lobe or mapping");
     int levels = ss_prefilter_level_count(opt, size);
-    if (!reference && opt->method == SS_METHOD_FAST)
+    if (!reference && (opt->method == SS_METHOD_FAST || (opt->method == SS_METHOD_DEFAULT && fast_applies(src, opt, size))))
         return run_fast(src, opt, size, levels, out, err);
 
     ss_cubemap pyr;
