@@ -133,9 +133,9 @@ int main(void)
             ss_fast_filter_run_job(f, &src, &b, 0, j);
         int n = ss_fast_filter_jobs(f, 1), covered = 0;
         for (int j = n - 1; j >= 0; j--) {
-            int level, face, y0, y1;
-            ss_fast_filter_job_info(f, j, &level, &face, &y0, &y1);
-            covered += (y1 - y0) * ss_level_size(size, level);
+            int level, y0, y1;
+            ss_fast_filter_job_info(f, j, &level, &y0, &y1);
+            covered += 6 * (y1 - y0) * ss_level_size(size, level);
             ss_fast_filter_run_job(f, &src, &b, 1, j);
         }
         CHECK(memcmp(a.data, mem, bytes) == 0);

@@ -5,7 +5,7 @@
  * adaptive cut whose coarse nodes stand for many source texels far from the lobe axis, exact
  * texel integrals near it). Filtering a probe is then two stages of independent jobs:
  *   stage 0  build the source pyramid inside the context   (6 jobs, one per face)
- *   stage 1  every output level, face and band of rows      (ss_fast_filter_jobs(f, 1) jobs)
+ *   stage 1  every output level in bands of rows, all faces  (ss_fast_filter_jobs(f, 1) jobs)
  * Every job of stage 0 must finish before any job of stage 1 starts. Jobs within a stage may
  * run in any order, on any threads, spread over frames: the output is bit-identical however the
  * work is sliced. ss_fast_filter_run does both stages on the library's threads or an engine's
@@ -61,10 +61,10 @@ size_t ss_fast_filter_weights(const ss_fast_filter *f);
 /* The roughness of output level `level` (the mapping's). */
 double ss_fast_filter_roughness(const ss_fast_filter *f, int level);
 
-/* Jobs of a stage (0 or 1) and what a stage-1 job covers (rows y0 .. y1-1 of one face of one
+/* Jobs of a stage (0 or 1) and what a stage-1 job covers (rows y0 .. y1-1 of all six faces of one
  * level). */
 int ss_fast_filter_jobs(const ss_fast_filter *f, int stage);
-void ss_fast_filter_job_info(const ss_fast_filter *f, int job, int *level, int *face, int *y0, int *y1);
+void ss_fast_filter_job_info(const ss_fast_filter *f, int job, int *level, int *y0, int *y1);
 
 /* Checks that src (level 0 of face width source_size) and out (face width size, at least the
  * context's levels, level pointers set: the caller's memory) fit the context. */

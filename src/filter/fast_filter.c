@@ -32,7 +32,7 @@ static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, v8f 
 }
 
 typedef struct job {
-    int level, face, y0, y1;
+    int level, y0, y1; /* rows y0 .. y1-1 of one level, all six faces */
 } job;
 
 struct ss_fast_filter {
@@ -115,12 +115,11 @@ static ss_status build_jobs(ss_fast_filter *f, ss_error *err)
         n = 0;
         for (int l = 0; l < f->levels; l++) {
             int w = ss_level_size(f->d.size, l);
-            for (int face = 0; face < 6; face++)
-                for (int y0 = 0; y0 < w; y0 += BAND) {
-                    if (pass == 1)
-                        f->jobs[n] = (job){l, face, y0, y0 + BAND < w ? y0 + BAND : w};
-                    n++;
-                }
+            for (int y0 = 0; y0 < w; y0 += BAND) {
+                if (pass == 1)
+                    f->jobs[n] = (job){l, y0, y0 + BAND < w ? y0 + BAND : w};
+                n++;
+            }
         }
         if (pass == 0 && !(f->jobs = malloc((size_t)n * sizeof *f->jobs)))
             return ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the job list");
@@ -256,10 +255,10 @@ int ss_fast_filter_jobs(const ss_fast_filter *f, int stage)
     return stage == 0 ? 6 : stage == 1 ? f->njobs : 0;
 }
 
-void ss_fast_filter_job_info(const ss_fast_filter *f, int j, int *level, int *face, int *y0, int *y1)
+void ss_fast_filter_job_info(const ss_fast_filter *f, int j, int *level, int *y0, int *y1)
 {
     const job *jb = &f->jobs[j];
-    *level = jb->level, *face = jb->face, *y0 = jb->y0, *y1 = jb->y1;
+    *level = jb->level, *y0 = jb->y0, *y1 = jb->y1;
 }
 
 ss_status ss_fast_filter_check(const ss_fast_filter *f, const ss_cubemap *src, const ss_cubemap *out, ss_error *err)
@@ -337,76 +336,94 @@ static void pyramid_face(ss_fast_filter *f, const ss_cubemap *src, int face)
     }
 }
 
-/* The gather, compiled for AVX2 and for the baseline, picked at load time (gcc / clang function
- * multiversioning). AVX2 without FMA does the same IEEE operations per lane, so both give the
- * same bits. */
-#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
-#endif
-static void run_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, const job *jb)
+/* A level with r = 0: the source itself, or its exact area average (a pyramid level). */
+static void copy_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, const job *jb, int face)
 {
-    int l = jb->level, w = ss_level_size(f->d.size, l), face = jb->face;
+    int l = jb->level, w = ss_level_size(f->d.size, l), p = l + f->src_shift;
     float *dst = ss_cubemap_face(out, l, face);
-    const ss_fast_level *lv = &f->lv[l];
-    if (!lv->start && l + f->src_shift == 0) {
+    if (p == 0) {
         size_t row = (size_t)w * 4;
         memcpy(dst + jb->y0 * row, ss_cubemap_face(src, 0, face) + jb->y0 * row,
                (size_t)(jb->y1 - jb->y0) * row * sizeof(float));
         return;
     }
-    if (!lv->start) {
-        /* Roughness 0: the pyramid level of the output's width (the source itself at k = 0). */
-        int p = l + f->src_shift;
-        size_t base = ss_fast_pyramid_index(f->off, p, w, face, 0, 0);
-        for (size_t i = (size_t)jb->y0 * w; i < (size_t)jb->y1 * w; i++) {
-            const float *n = node(f, (uint32_t)(base + i));
-            float inv = 1.0f / f->om[p][i], *o = dst + i * 4;
-            o[0] = n[0] * inv, o[1] = n[1] * inv, o[2] = n[2] * inv, o[3] = 1.0f;
+    size_t base = ss_fast_pyramid_index(f->off, p, w, face, 0, 0);
+    for (size_t i = (size_t)jb->y0 * w; i < (size_t)jb->y1 * w; i++) {
+        const float *n = node(f, (uint32_t)(base + i));
+        float inv = 1.0f / f->om[p][i], *o = dst + i * 4;
+        o[0] = n[0] * inv, o[1] = n[1] * inv, o[2] = n[2] * inv, o[3] = 1.0f;
+    }
+}
+
+/* One output texel of one face: its fixed entries, then its kernel entries 8 at a time (the
+ * summation order is fixed, so the result does not depend on the lane count). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void gather_texel(const ss_fast_filter *f, const ss_fast_level *lv, size_t t, const uint32_t *perm,
+                                const float d[3], float *o)
+{
+    const float k1 = lv->k1;
+    uint32_t e = lv->start[t], e1 = lv->split[t], e2 = lv->start[t + 1];
+    v4f acc = {0, 0, 0, 0};
+    for (; e < e1; e++) {
+        v4f L;
+        memcpy(&L, f->flux0 + 4 * (size_t)(perm ? perm[lv->idx[e]] : lv->idx[e]), sizeof L);
+        acc += lv->s[e] * L;
+    }
+    for (; e + 8 <= e2; e += 8) {
+        const float *n[8];
+        v8f cx, cy, cz, m, sw;
+        for (int i = 0; i < 8; i++) {
+            n[i] = node(f, perm ? perm[lv->idx[e + i]] : lv->idx[e + i]);
+            m[i] = n[i][3], cx[i] = n[i][4], cy[i] = n[i][5], cz[i] = n[i][6];
         }
+        memcpy(&sw, lv->s + e, sizeof sw);
+        v8f dx = d[0] - cx, dy = d[1] - cy, dz = d[2] - cz;
+        v8f e8 = dx * dx + dy * dy + dz * dz, wt;
+        ggx_node_weight8(k1, &e8, &m, &wt);
+        wt *= sw;
+        for (int i = 0; i < 8; i++) {
+            v4f L;
+            memcpy(&L, n[i], sizeof L);
+            acc += wt[i] * L;
+        }
+    }
+    for (; e < e2; e++) {
+        const float *n = node(f, perm ? perm[lv->idx[e]] : lv->idx[e]);
+        float dx = d[0] - n[4], dy = d[1] - n[5], dz = d[2] - n[6];
+        v4f L;
+        memcpy(&L, n, sizeof L);
+        acc += lv->s[e] * ss_ggx_node_weight(k1, dx * dx + dy * dy + dz * dz, n[3]) * L;
+    }
+    float inv = lv->inv_den[t];
+    o[0] = acc[0] * inv, o[1] = acc[1] * inv, o[2] = acc[2] * inv, o[3] = 1.0f;
+}
+
+/* The gather, compiled for AVX2 and for the baseline, picked at load time (gcc / clang function
+ * multiversioning). AVX2 without FMA does the same IEEE operations per lane, so both give the
+ * same bits. Faces are innermost: a texel's entries come from memory once and stay in L1 for
+ * the other five faces (measured at 256: 78 -> 64 ms on 2 threads). */
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void run_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, const job *jb)
+{
+    int l = jb->level, w = ss_level_size(f->d.size, l);
+    const ss_fast_level *lv = &f->lv[l];
+    if (!lv->start) {
+        for (int face = 0; face < 6; face++)
+            copy_band(f, src, out, jb, face);
         return;
     }
-    const uint32_t *perm = f->perm[face];
-    const float k1 = lv->k1;
     for (int y = jb->y0; y < jb->y1; y++)
-        for (int x = 0; x < w; x++) {
-            size_t t = (size_t)y * w + x;
-            uint32_t e = lv->start[t], e1 = lv->split[t], e2 = lv->start[t + 1];
-            float d[3];
-            ss_texel_dir(face, x, y, w, d);
-            v4f acc = {0, 0, 0, 0};
-            for (; e < e1; e++) {
-                v4f L;
-                memcpy(&L, f->flux0 + 4 * (size_t)(perm ? perm[lv->idx[e]] : lv->idx[e]), sizeof L);
-                acc += lv->s[e] * L;
+        for (int x = 0; x < w; x++)
+            for (int face = 0; face < 6; face++) {
+                float d[3];
+                ss_texel_dir(face, x, y, w, d);
+                size_t t = (size_t)y * w + x;
+                gather_texel(f, lv, t, f->perm[face], d, ss_cubemap_face(out, l, face) + t * 4);
             }
-            for (; e + 8 <= e2; e += 8) {
-                const float *n[8];
-                v8f cx, cy, cz, m, sw;
-                for (int i = 0; i < 8; i++) {
-                    n[i] = node(f, perm ? perm[lv->idx[e + i]] : lv->idx[e + i]);
-                    m[i] = n[i][3], cx[i] = n[i][4], cy[i] = n[i][5], cz[i] = n[i][6];
-                }
-                memcpy(&sw, lv->s + e, sizeof sw);
-                v8f dx = d[0] - cx, dy = d[1] - cy, dz = d[2] - cz;
-                v8f e8 = dx * dx + dy * dy + dz * dz, wt;
-                ggx_node_weight8(k1, &e8, &m, &wt);
-                wt *= sw;
-                for (int i = 0; i < 8; i++) {
-                    v4f L;
-                    memcpy(&L, n[i], sizeof L);
-                    acc += wt[i] * L;
-                }
-            }
-            for (; e < e2; e++) {
-                const float *n = node(f, perm ? perm[lv->idx[e]] : lv->idx[e]);
-                float dx = d[0] - n[4], dy = d[1] - n[5], dz = d[2] - n[6];
-                v4f L;
-                memcpy(&L, n, sizeof L);
-                acc += lv->s[e] * ss_ggx_node_weight(k1, dx * dx + dy * dy + dz * dz, n[3]) * L;
-            }
-            float *o = dst + t * 4, inv = lv->inv_den[t];
-            o[0] = acc[0] * inv, o[1] = acc[1] * inv, o[2] = acc[2] * inv, o[3] = 1.0f;
-        }
 }
 
 void ss_fast_filter_run_job(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int stage, int j)

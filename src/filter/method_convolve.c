@@ -146,24 +146,35 @@ typedef struct cut {
     float *mem;
 } cut;
 
-static int cut_push(cut *ct, const ss_tree_level *L, size_t i, float share)
+/* Grows the cut's arrays: 0 on failure. */
+static int cut_grow(cut *ct)
 {
-    if (ct->n == ct->cap) {
-        size_t cap = ct->cap ? 2 * ct->cap : 4096;
-        if (cap > SIZE_MAX / 12 / sizeof(float))
-            return 0;
-        float *mem = malloc(cap * 12 * sizeof(float));
-        if (!mem)
-            return 0;
-        for (int a = 0; a < 12; a++) {
-            if (ct->n)
-                memcpy(mem + a * cap, ct->a[a], ct->n * sizeof(float));
-            ct->a[a] = mem + a * cap;
-        }
-        free(ct->mem);
-        ct->mem = mem;
-        ct->cap = cap;
+    size_t cap = ct->cap ? 2 * ct->cap : 4096;
+    if (cap > SIZE_MAX / 12 / sizeof(float))
+        return 0;
+    float *mem = malloc(cap * 12 * sizeof(float));
+    if (!mem)
+        return 0;
+    for (int a = 0; a < 12; a++) {
+        if (ct->n)
+            memcpy(mem + a * cap, ct->a[a], ct->n * sizeof(float));
+        ct->a[a] = mem + a * cap;
     }
+    free(ct->mem);
+    ct->mem = mem;
+    ct->cap = cap;
+    return 1;
+}
+
+/* Inlined: it runs once per node of every cut (perf: a quarter of the Charlie level-0 time as a
+ * call). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int cut_push(cut *ct, const ss_tree_level *L, size_t i, float share)
+{
+    if (ct->n == ct->cap && !cut_grow(ct))
+        return 0;
     const float *src[12] = {L->ox, L->oy, L->oz, L->om, L->mo, L->cx, L->cy, L->cz, L->mc, L->lr, L->lg, L->lb};
     for (int a = 0; a < 12; a++)
         ct->a[a][ct->n] = src[a][i];
