@@ -12,6 +12,9 @@
  * --levels cmgen gives Filament cmgen's level count (its minimum LOD size is 16:
  * log2(N / 16) + 1), full the chain down to 1x1. A size whose predicted single-run time (the
  * previous size's best times the texel ratio) is over --budget seconds is skipped and says so.
+ * For --method fast the timed call is ss_fast_filter_run on a context built once per size and
+ * thread count (what an engine does per probe update); the set-up (the context's tables) is
+ * timed once and printed in its own column.
  * No accuracy here: bench/side_by_side.sh compares the output with `splitsum reference`.
  */
 #include <math.h>
@@ -20,6 +23,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "splitsum/fastfilter.h"
 #include "splitsum/io.h"
 #include "splitsum/prefilter.h"
 
@@ -168,8 +172,8 @@ int main(int argc, char **argv)
 
     printf("bench_fast_filter: map %s, method %s, mapping %s, levels %s, %d timed runs after one warm-up\n\n",
            c.map, c.method, c.mapping, c.levels, c.reps);
-    printf("| size | source | levels | threads | best ms | median ms | ns / output texel | x previous size |\n"
-           "|---|---|---|---|---|---|---|---|\n");
+    printf("| size | source | levels | threads | best ms | median ms | ns / output texel | x previous size | set-up s |\n"
+           "|---|---|---|---|---|---|---|---|---|\n");
     int failed = 0;
     for (int ti = 0; ti < c.nthreads; ti++) {
         double prev_best = NAN;
@@ -179,7 +183,7 @@ int main(int argc, char **argv)
             if (isfinite(prev_best) && prev_size > 0) {
                 double predicted = prev_best * ((double)size / prev_size) * ((double)size / prev_size);
                 if (predicted > c.budget_s) {
-                    printf("| %d | %d | | %d | skipped: predicted %.1f s > --budget %.0f s | | | |\n", size, source,
+                    printf("| %d | %d | | %d | skipped: predicted %.1f s > --budget %.0f s | | | | |\n", size, source,
                            c.threads[ti], predicted, c.budget_s);
                     continue;
                 }
@@ -200,22 +204,47 @@ int main(int argc, char **argv)
             o.size = size;
             o.levels = levels_for(&c, size);
             o.threads = c.threads[ti];
-            double t[MAX_REPS];
+            double t[MAX_REPS], setup = NAN;
             int n = 0, levels = 0, failed_here = 0;
+            ss_fast_filter *ctx = NULL;
+            ss_cubemap cout = {0};
+            if (method == SS_METHOD_FAST) {
+                ss_fast_filter_desc d;
+                ss_fast_filter_desc_default(&d, size);
+                d.source_size = src.size;
+                d.levels = ss_prefilter_level_count(&o, size);
+                d.mapping = o.mapping;
+                d.threads = o.threads;
+                double t0 = now_s();
+                if (ss_fast_filter_create(&d, &ctx, &err) != SS_OK ||
+                    ss_cubemap_alloc(&cout, size, d.levels, &err) != SS_OK) {
+                    printf("| %d | %d | | %d | failed: %s | | | | |\n", size, source, c.threads[ti], err.message);
+                    ss_fast_filter_destroy(ctx);
+                    ss_cubemap_free(&src);
+                    failed = 1;
+                    continue;
+                }
+                setup = now_s() - t0;
+            }
             /* run -1 is the warm-up; when it alone is over the budget it is the one sample */
             for (int r = -1; r < c.reps; r++) {
                 ss_cubemap out;
                 double t0 = now_s();
-                ss_status st = ss_prefilter(&src, &o, &out, &err);
+                ss_status st = ctx ? ss_fast_filter_run(ctx, &src, &cout, o.threads, NULL, &err)
+                                   : ss_prefilter(&src, &o, &out, &err);
                 double dt = now_s() - t0;
                 if (st != SS_OK) {
-                    printf("| %d | %d | | %d | failed: %s (%s) | | | |\n", size, source, c.threads[ti], err.message,
+                    printf("| %d | %d | | %d | failed: %s (%s) | | | | |\n", size, source, c.threads[ti], err.message,
                            ss_status_name(st));
                     failed = failed_here = 1;
                     break;
                 }
-                levels = out.levels;
-                ss_cubemap_free(&out);
+                if (ctx) {
+                    levels = cout.levels;
+                } else {
+                    levels = out.levels;
+                    ss_cubemap_free(&out);
+                }
                 if (r >= 0)
                     t[n++] = dt;
                 else if (dt > c.budget_s) {
@@ -224,6 +253,8 @@ int main(int argc, char **argv)
                 }
             }
             ss_cubemap_free(&src);
+            ss_cubemap_free(&cout);
+            ss_fast_filter_destroy(ctx);
             if (failed_here)
                 continue;
             qsort(t, (size_t)n, sizeof t[0], cmp_double);
@@ -236,8 +267,11 @@ int main(int argc, char **argv)
             char growth[32] = "";
             if (isfinite(prev_best) && prev_best > 0.0)
                 snprintf(growth, sizeof growth, "%.2f", best / prev_best);
-            printf("| %d | %d | %d | %d | %.3f%s | %.3f | %.1f | %s |\n", size, source, levels, c.threads[ti],
-                   1e3 * best, n == 1 && c.reps > 1 ? " (1 run)" : "", 1e3 * median, 1e9 * best / texels, growth);
+            char su[32] = "";
+            if (isfinite(setup))
+                snprintf(su, sizeof su, "%.2f", setup);
+            printf("| %d | %d | %d | %d | %.3f%s | %.3f | %.1f | %s | %s |\n", size, source, levels, c.threads[ti],
+                   1e3 * best, n == 1 && c.reps > 1 ? " (1 run)" : "", 1e3 * median, 1e9 * best / texels, growth, su);
             fflush(stdout);
             prev_best = best;
             prev_size = size;

@@ -36,7 +36,7 @@
 #   THREADS=2  REPS=3    threads for splitsum; timed repetitions (best is kept)
 #   SLOW_MS=10000        a run longer than this is timed once
 #   BUILD=build          build folder holding splitsum, cmgen_to_ktx2 and bench_fast_filter
-#   CACHE=bench-cache    references and source cubes (keyed by map, size, mapping, levels)
+#   CACHE=$BUILD/bench-cache  references and source cubes (keyed by map, size, mapping, levels)
 #   WORK=$(mktemp -d)    scratch folder for this run's outputs
 #   DATA=/work/shared/data (or $SS_SHARED_DATA)
 set -u
@@ -49,7 +49,7 @@ CMGEN_INPUT=${CMGEN_INPUT:-cross}
 THREADS=${THREADS:-2}
 REPS=${REPS:-3}
 BUILD=${BUILD:-$here/build}
-CACHE=${CACHE:-$here/bench-cache}
+CACHE=${CACHE:-$BUILD/bench-cache}
 DATA=${DATA:-${SS_SHARED_DATA:-/work/shared/data}}
 WORK=${WORK:-$(mktemp -d /tmp/side_by_side.XXXXXX)}
 LOCK=/tmp/splitsum-heavy.lock

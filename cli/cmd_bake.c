@@ -124,22 +124,6 @@ static int join(char *out, size_t n, const char *dir, const char *name)
     return w > 0 && (size_t)w < n;
 }
 
-/* A cube whose level 0 is the pyramid level of `src` with face width `size` (src's own level 0
- * when no level matches), with its mips rebuilt. */
-static ss_status level_copy(const ss_cubemap *src, int size, ss_cubemap *out, ss_error *err)
-{
-    int k = 0;
-    while (k + 1 < src->levels && ss_level_size(src->size, k) > size)
-        k++;
-    int w = ss_level_size(src->size, k);
-    ss_status st = ss_cubemap_alloc(out, w, 0, err);
-    if (st != SS_OK)
-        return st;
-    memcpy(out->level[0], src->level[k], (size_t)6 * w * w * 4 * sizeof(float));
-    ss_cubemap_build_mips(out, 0);
-    return SS_OK;
-}
-
 /* JSON string contents: escapes quotes, backslashes and control characters. */
 static void json_str(FILE *fp, const char *s)
 {
@@ -367,7 +351,7 @@ int cmd_bake(int argc, char **argv)
     /* 3. Charlie: from the pyramid level at its own output size */
     if (st == SS_OK) {
         progress_phase(&pg, 2, "charlie");
-        st = level_copy(&src, charlie_size, &small, &err);
+        st = ss_cubemap_from_level(&src, charlie_size, &small, &err);
         if (st == SS_OK) {
             po.lobe = SS_LOBE_CHARLIE;
             po.size = charlie_size < small.size ? charlie_size : small.size;
@@ -378,7 +362,7 @@ int cmd_bake(int argc, char **argv)
     /* 4. Lambert: one irradiance level from the pyramid level at twice its size */
     if (st == SS_OK) {
         progress_phase(&pg, 3, "lambert");
-        st = level_copy(&src, 2 * lambert_size, &small, &err);
+        st = ss_cubemap_from_level(&src, 2 * lambert_size, &small, &err);
         if (st == SS_OK) {
             po.lobe = SS_LOBE_LAMBERT;
             po.size = lambert_size < small.size ? lambert_size : small.size;

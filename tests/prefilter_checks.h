@@ -11,6 +11,8 @@
 #include <string.h>
 
 #include "filter/lobe.h"
+#include "splitsum/io.h"
+#include "splitsum/metrics.h"
 #include "splitsum/prefilter.h"
 #include "testutil.h"
 
@@ -398,6 +400,43 @@ static void pc_check_cancel(pc_method run, ss_method m, int src_size, int size)
     CHECK_MSG(st == SS_ERR_INTERRUPTED, "cancel: status %d (%s)", (int)st, err.message);
     CHECK(out.data == NULL);
     ss_cubemap_free(&a);
+}
+
+/* (inline: test_reference does not use it.) A real map from the shared data (skipped when absent), loaded at face src_size, filtered to
+ * size by run and by ss_reference: rel_l1 <= 1 % per level, energy within 0.5 %, seam <= max_seam. */
+static inline void pc_check_real_map(pc_method run, ss_method m, const char *rel, int src_size, int size, double max_seam)
+{
+    char buf[4096];
+    const char *path = test_data_path(rel, buf, sizeof buf);
+    if (!path)
+        return;
+    ss_load_options lo;
+    ss_load_options_default(&lo);
+    lo.face_size = src_size;
+    ss_cubemap src, ref, out;
+    ss_error err;
+    if (ss_load_environment(path, &lo, &src, NULL, &err) != SS_OK) {
+        CHECK_MSG(0, "%s", err.message);
+        return;
+    }
+    ss_prefilter_options o;
+    pc_options(&o, size, 0, m);
+    CHECK(ss_reference(&src, &o, &ref, &err) == SS_OK);
+    CHECK(run(&src, &o, &out, &err) == SS_OK);
+    for (int k = 1; k < out.levels; k++) {
+        ss_level_metrics lm;
+        CHECK(ss_compare_level(&out, &ref, k, &lm, &err) == SS_OK);
+        printf("real map level %d: rel_l1 %.5f energy %.5f (ref %.5f) seam %.2f\n", k, lm.rel_l1, lm.energy,
+               lm.energy_ref, lm.seam.score);
+        CHECK_MSG(lm.rel_l1 <= 0.01, "level %d rel_l1 %.4f", k, lm.rel_l1);
+        CHECK_MSG(fabs(lm.energy / lm.energy_ref - 1) <= 0.005, "level %d energy %.5f vs %.5f", k, lm.energy,
+                  lm.energy_ref);
+        if (lm.width >= SS_SEAM_MIN_WIDTH)
+            CHECK_MSG(lm.seam.score <= max_seam, "level %d seam %.2f", k, lm.seam.score);
+    }
+    ss_cubemap_free(&src);
+    ss_cubemap_free(&ref);
+    ss_cubemap_free(&out);
 }
 
 #endif

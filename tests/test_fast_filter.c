@@ -14,44 +14,6 @@ static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt
     return ss_prefilter(src, &o, out, err);
 }
 
-/* pmndrs_studio (small bright lights): rel_l1 <= 1 % per level, energy within 0.5 %, seam
- * <= 5 against ss_reference (measured 4.07 at 64 from 64 with rel_l1 1.3e-3: the score is a
- * ratio of error steps, blind to their size; the seed's bug scores 15-30). */
-static void check_real_map(int small)
-{
-    char buf[4096];
-    const char *path = test_data_path("env/rgbe/pmndrs_studio_512.hdr", buf, sizeof buf);
-    if (!path)
-        return;
-    ss_load_options lo;
-    ss_load_options_default(&lo);
-    lo.face_size = small ? 32 : 64;
-    ss_cubemap src, ref, out;
-    ss_error err;
-    if (ss_load_environment(path, &lo, &src, NULL, &err) != SS_OK) {
-        CHECK_MSG(0, "%s", err.message);
-        return;
-    }
-    ss_prefilter_options o;
-    pc_options(&o, small ? 16 : 64, 0, SS_METHOD_FAST);
-    CHECK(ss_reference(&src, &o, &ref, &err) == SS_OK);
-    CHECK(ss_prefilter(&src, &o, &out, &err) == SS_OK);
-    for (int k = 1; k < out.levels; k++) {
-        ss_level_metrics m;
-        CHECK(ss_compare_level(&out, &ref, k, &m, &err) == SS_OK);
-        printf("real map level %d: rel_l1 %.5f energy %.5f (ref %.5f) seam %.2f\n", k, m.rel_l1, m.energy, m.energy_ref,
-               m.seam.score);
-        CHECK_MSG(m.rel_l1 <= 0.01, "level %d rel_l1 %.4f", k, m.rel_l1);
-        CHECK_MSG(fabs(m.energy / m.energy_ref - 1) <= 0.005, "level %d energy %.5f vs %.5f", k, m.energy,
-                  m.energy_ref);
-        if (m.width >= SS_SEAM_MIN_WIDTH)
-            CHECK_MSG(m.seam.score <= 5.0, "level %d seam %.2f", k, m.seam.score);
-    }
-    ss_cubemap_free(&src);
-    ss_cubemap_free(&ref);
-    ss_cubemap_free(&out);
-}
-
 static void serial_executor(void *user, int count, ss_job_fn job, void *ctx)
 {
     int *calls = user;
@@ -77,7 +39,10 @@ int main(void)
     pc_check_rotation(run_fast, SS_METHOD_FAST, psrc, pout, 2e-2, 2e-3);
     pc_check_determinism(run_fast, SS_METHOD_FAST, psrc, pout);
     pc_check_cancel(run_fast, SS_METHOD_FAST, psrc, pout);
-    check_real_map(small);
+    /* pmndrs_studio (small bright lights), 64 from 64: seam measured 4.07 with rel_l1 1.3e-3 (the
+     * score is a ratio of error steps, blind to their size; the seed's bug scores 15-30). */
+    pc_check_real_map(run_fast, SS_METHOD_FAST, "env/rgbe/pmndrs_studio_512.hdr", small ? 32 : 64, small ? 16 : 64,
+                      5.0);
 
     ss_error err;
     ss_cubemap src, ref, out;

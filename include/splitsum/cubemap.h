@@ -55,6 +55,10 @@ float *ss_cubemap_texel(const ss_cubemap *cm, int level, int face, int x, int y)
 /* Copies level 0 from `src` face data at face width src->size into a new cubemap. */
 ss_status ss_cubemap_copy(ss_cubemap *dst, const ss_cubemap *src, ss_error *err);
 
+/* A new full-chain cubemap whose level 0 is src's first level of face width <= max_size (its
+ * smallest level when none is), mips rebuilt (ss_cubemap_build_mips). */
+ss_status ss_cubemap_from_level(const ss_cubemap *src, int max_size, ss_cubemap *out, ss_error *err);
+
 /* ---- geometry ---- */
 
 /* Unnormalised direction of face coordinates (s, t) in [-1, 1] (the table above). */

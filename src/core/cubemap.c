@@ -98,6 +98,20 @@ ss_status ss_cubemap_copy(ss_cubemap *dst, const ss_cubemap *src, ss_error *err)
     return SS_OK;
 }
 
+ss_status ss_cubemap_from_level(const ss_cubemap *src, int max_size, ss_cubemap *out, ss_error *err)
+{
+    int k = 0;
+    while (k + 1 < src->levels && ss_level_size(src->size, k) > max_size)
+        k++;
+    int w = ss_level_size(src->size, k);
+    ss_status st = ss_cubemap_alloc(out, w, 0, err);
+    if (st != SS_OK)
+        return st;
+    memcpy(out->level[0], src->level[k], (size_t)6 * w * w * 4 * sizeof(float));
+    ss_cubemap_build_mips(out, 0);
+    return SS_OK;
+}
+
 void ss_face_st_to_dir(int face, double s, double t, double d[3])
 {
     switch (face) {

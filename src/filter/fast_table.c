@@ -210,7 +210,7 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
     c->eps = EPS * scale;
     ss_kernel_init(&c->k, SS_LOBE_GGX, SS_WEIGHT_KARIS, lv->alpha);
     lv->k1 = c->k.k1;
-    ss_variation_build(&c->var, &c->k);
+    ss_variation_build(&c->var, &c->k, 0);
     c->floor_w = KAPPA * c->var.mean;
     c->w0 = ss_kernel_eval(&c->k, 0.0);
     c->share_tol = SHARE * scale * 2.0 * M_PI * c->var.mean;

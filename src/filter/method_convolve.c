@@ -34,10 +34,9 @@
 #include "lobe.h"
 #include "methods.h"
 #include "texel_sum.h"
+#include "variation.h"
 
 #define TILE 8
-#define GBINS 1024
-#define GLOG 11              /* levels of the sparse tables: 2^(GLOG-1) >= GBINS */
 /* Default of opt->tolerance, chosen by measurement (bench/bench_convolve_accuracy, 128 from 256,
  * blender_studio): 2.0 gives rel_l1 <= 0.09 % but a level-2 seam score of 3.73; 1.5 gives 2.87
  * for 17 % more time; 1.0 gives 3.10 for 32 % more. */
@@ -50,6 +49,11 @@
  * 256: tolerance 0.5: worst rel_l1 1.3e-4, 53 s; 1.0: 4.1e-4; 1.5: 7.9e-4 (its 1 x 1 level; the
  * others <= 3.0e-4), energy within 0.08 %, level-1 seam 2.1, 25 s. */
 #define SS_CONVOLVE_CHARLIE_EPS_SCALE 1.0
+/* ... and at alpha's floor (level 0 of a chain), where the band at the horizon is thinner than
+ * a source texel and the cut is a ring of level-0 nodes around every texel's horizon (70 % of the
+ * time of a 64 cube): measured, blender_sunrise 64 from 256, level 0: rel_l1 5.6e-8 at
+ * tolerance 1.5, 2e-5 at 4, 1.6e-3 at 8. */
+#define SS_CONVOLVE_CHARLIE_FLOOR_EPS 4.0
 #define BRIGHT 4.0
 
 typedef struct conv_ctx {
@@ -58,86 +62,22 @@ typedef struct conv_ctx {
     ss_kernel k;
     const ss_tree *tree;
     double q, radius, eps, floor_w, ybar;
-    float grel[GLOG][GBINS]; /* [j][b]: max of |W'|/W over the bins b .. b + 2^j - 1 */
-    float gabs[GLOG][GBINS]; /* the same for |W'| */
+    ss_variation var;
     double *slots;           /* per output texel of the level, 4 slots (tile parity) x 4 sums */
     atomic_int stop, nomem;
 } conv_ctx;
 
 #define HALF_PI 1.5707963267948966
 
-static void sparse_table(float t[GLOG][GBINS])
-{
-    for (int j = 1; j < GLOG; j++)
-        for (int b = 0; b < GBINS; b++) {
-            int o = b + (1 << (j - 1));
-            float a = t[j - 1][b], bb = o < GBINS ? t[j - 1][o] : 0.0f;
-            t[j][b] = a > bb ? a : bb;
-        }
-}
-
-static double kernel_at(const ss_kernel *k, double psi)
-{
-    double s = sin(0.5 * psi);
-    return ss_kernel_eval(k, 4.0 * s * s);
-}
-
-/* |W'| and |W'|/W per bin of psi in [0, pi/2] from SUB finite differences per bin, and
- * W_mean = Int W dOmega / 2 pi = Int W sin(psi) dpsi. */
+/* The variation tables (variation.h). Charlie: they bound the variation of g = W / (n.l) only.
+ * Its weight peaks at the horizon, where the n.l factor's kink would force level-0 nodes on a
+ * ring several texels wide around every texel's horizon; the node weight (texel_sum.c)
+ * integrates that kink over the node's spread of n.l (a ramp), so only g must be smooth across
+ * a node. */
 static void build_tables(conv_ctx *c)
 {
-    enum { SUB = 4, N = GBINS * SUB };
-    const double dpsi = HALF_PI / N;
-    /* Charlie: the tables bound the variation of g = W / (n.l) only. Its weight peaks at the
-     * horizon, where the n.l factor's kink would force level-0 nodes on a ring several texels
-     * wide around every texel's horizon; the node weight (texel_sum.c) integrates that kink over
-     * the node's spread of n.l (a ramp), so only g must be smooth across a node. */
-    int charlie = c->k.lobe == SS_LOBE_CHARLIE;
-    double mean = 0, w0 = kernel_at(&c->k, 0.0), v0 = w0;
-    for (int b = 0; b < GBINS; b++) {
-        double ga = 0, gr = 0;
-        for (int s = 0; s < SUB; s++) {
-            int i = b * SUB + s;
-            double w1 = kernel_at(&c->k, (i + 1) * dpsi), v1 = w1;
-            if (charlie) {
-                double cs = cos((i + 1) * dpsi);
-                v1 = cs > 1e-300 ? w1 / cs : v0;
-            }
-            mean += 0.5 * (w0 * sin(i * dpsi) + w1 * sin((i + 1) * dpsi)) * dpsi;
-            double d = fabs(v1 - v0) / dpsi, lo = fmin(v0, v1);
-            if (d > ga)
-                ga = d;
-            double r = lo > 0 ? d / lo : INFINITY;
-            if (r > gr)
-                gr = r;
-            w0 = w1;
-            v0 = v1;
-        }
-        c->gabs[0][b] = (float)ga;
-        c->grel[0][b] = (float)gr;
-    }
-    sparse_table(c->gabs);
-    sparse_table(c->grel);
-    c->floor_w = SS_CONVOLVE_KAPPA * mean;
-}
-
-static double range_max(const float t[GLOG][GBINS], double lo, double hi)
-{
-    const double scale = GBINS / HALF_PI;
-    int b0 = lo <= 0 ? 0 : (int)(lo * scale), b1 = hi >= HALF_PI ? GBINS - 1 : (int)(hi * scale);
-    if (b0 > GBINS - 1)
-        b0 = GBINS - 1;
-    if (b1 < b0)
-        b1 = b0;
-    int n = b1 - b0 + 1, j = 0; /* j = floor(log2 n) */
-#if defined(__GNUC__)
-    j = 31 - __builtin_clz((unsigned)n);
-#else
-    while ((2 << j) <= n)
-        j++;
-#endif
-    float a = t[j][b0], b = t[j][b1 - (1 << j) + 1];
-    return a > b ? a : b;
+    ss_variation_build(&c->var, &c->k, c->k.lobe == SS_LOBE_CHARLIE);
+    c->floor_w = SS_CONVOLVE_KAPPA * c->var.mean;
 }
 
 typedef struct cut {
@@ -201,9 +141,9 @@ static double node_ratio(const conv_ctx *c, const ss_tree_level *L, size_t i, do
     /* A node much brighter than the mean (a sun) carries much of LD alone: its error does not
      * average out with others, so its relative bound shrinks with its brightness. */
     double tight = yb > 0 && y > BRIGHT * yb ? BRIGHT * yb / y : 1.0;
-    double r1 = v * range_max(c->grel, lo, hi) / (c->eps * tight);
+    double r1 = v * ss_variation_max(c->var.grel, lo, hi) / (c->eps * tight);
     double fl = yb > 0 ? c->floor_w * yb / (y + yb) : c->floor_w;
-    double r2 = fl > 0 ? v * range_max(c->gabs, lo, hi) / (c->eps * fl) : INFINITY;
+    double r2 = fl > 0 ? v * ss_variation_max(c->var.gabs, lo, hi) / (c->eps * fl) : INFINITY;
     return r1 < r2 ? r1 : r2;
 }
 
@@ -460,7 +400,8 @@ ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err)
     c->radius = ss_subtexel_radius(&c->k, &tree, c->q);
     c->eps = run->opt->tolerance > 0 ? run->opt->tolerance : SS_CONVOLVE_EPS;
     if (run->opt->lobe == SS_LOBE_CHARLIE && !(run->opt->tolerance > 0))
-        c->eps *= SS_CONVOLVE_CHARLIE_EPS_SCALE;
+        c->eps = ss_lobe_alpha(run->roughness[level]) <= SS_LOBE_CHARLIE_MIN_ALPHA ? SS_CONVOLVE_CHARLIE_FLOOR_EPS
+                                                                                  : c->eps * SS_CONVOLVE_CHARLIE_EPS_SCALE;
     const ss_tree_level *top = &tree.lv[tree.levels - 1];
     double ysum = 0, osum = 0;
     for (size_t i = 0; i < top->n; i++) {

@@ -258,24 +258,8 @@ double ss_kernel_eval(const ss_kernel *k, double e)
 #define SS_IVDEP
 #endif
 
-/* W + (m / 4) Lap W for a zonal W(c), c = 1 - e/2: Lap W = (1 - c^2) W_cc - 2 c W_c
- * = 4 e (1 - e/4) W_ee + 4 c W_e. GGX karis W = c / u^2, u = 1 + k1 e:
- * W_e = -1/(2 u^2) - 2 k1 c / u^3, W_ee = 2 k1 / u^3 + 6 k1^2 c / u^4. Lambert W = c: Lap W = -2c.
- * Clamped at 0 (a node straddling the horizon). */
-#if defined(__GNUC__)
-__attribute__((always_inline))
-#endif
-static inline float node_weight_ggx(float k1, float e, float m)
-{
-    float c = 1.0f - 0.5f * e;
-    float iu = 1.0f / (1.0f + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
-    float we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
-    float wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
-    float w = c * iu2 + 0.25f * m * (4.0f * e * (1.0f - 0.25f * e) * wee + 4.0f * c * we);
-    w = w > 0.0f ? w : 0.0f;
-    return c > 0.0f ? w : 0.0f;
-}
-
+/* W + (m / 4) Lap W for a zonal W(c): GGX in texel_sum.h (ss_ggx_node_weight). Lambert W = c:
+ * Lap W = -2c. Clamped at 0 (a node straddling the horizon). */
 static inline float node_weight_lambert(float e, float m)
 {
     float c = 1.0f - 0.5f * e;
@@ -370,7 +354,9 @@ static inline float fast_sqrtf(float x)
  * contains the axis would get an unbounded term: the term is clamped to [-W, W], which leaves
  * it untouched wherever the expansion holds (it is a small fraction of W there) and bounds the
  * few nodes next to the axis, whose weight W ~ theta^(2p) is small anyway. 0 on the axis itself
- * (e = 0, where D_c = 0) and below the horizon. */
+ * (e = 0, where D_c = 0) and for nodes wholly below the horizon (g is taken as its horizon
+ * value 1 for the part of a straddling node below it). Against texel integrals by subdivided
+ * quadrature the term with the horizon ramp cut the reference's error 6-8x (docs/prefilter.md). */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
@@ -402,7 +388,7 @@ static inline float node_weight_charlie(float p, float e, float m)
 
 /* Loops specialised per kernel, without branches, so gcc vectorises them. */
 #define NODE_WEIGHT(kind, k1, e, m)                                                                          \
-    ((kind) == 1 ? node_weight_ggx(k1, e, m) : (kind) == 3 ? node_weight_charlie(k1, e, m)                  \
+    ((kind) == 1 ? ss_ggx_node_weight(k1, e, m) : (kind) == 3 ? node_weight_charlie(k1, e, m)                  \
                                                            : node_weight_lambert(e, m))
 
 /* node_weight_charlie in double */
@@ -466,7 +452,7 @@ SS_INLINE static void accumulate_fast(int kind, float k1, const float *restrict 
             ab[l] += w * lb[i + l];                                                                          \
         }
         if (kind == 1) {
-            TEXEL_LOOP(node_weight_ggx(k1, e, m))
+            TEXEL_LOOP(ss_ggx_node_weight(k1, e, m))
         } else if (kind == 3) {
             TEXEL_LOOP(node_weight_charlie(k1, e, m))
         } else {
@@ -573,7 +559,7 @@ SS_INLINE static void accumulate_nodes_fast(int kind, float k1, const float *con
             ab[l] += w2 * lb[i + l];                                                                         \
         }
         if (kind == 1) {
-            NODE_LOOP(node_weight_ggx(k1, e, m))
+            NODE_LOOP(ss_ggx_node_weight(k1, e, m))
         } else if (kind == 3) {
             NODE_LOOP(node_weight_charlie(k1, e, m))
         } else {

@@ -56,7 +56,12 @@ double ss_kernel_eval(const ss_kernel *k, double e);
 double ss_kernel_eval_node(const ss_kernel *k, double e, double m);
 
 /* GGX karis W + (m / 4) Lap W at e for W = c / (1 + k1 e)^2 (ss_kernel_eval_node's fast path)
- * in float, clamped at 0: for inner loops outside texel_sum.c (the fast filter). */
+ * in float, clamped at 0, for the vectorised inner loops. For a zonal W(c), c = 1 - e/2:
+ * Lap W = (1 - c^2) W_cc - 2 c W_c = 4 e (1 - e/4) W_ee + 4 c W_e; with u = 1 + k1 e,
+ * W_e = -1/(2 u^2) - 2 k1 c / u^3, W_ee = 2 k1 / u^3 + 6 k1^2 c / u^4. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
 static inline float ss_ggx_node_weight(float k1, float e, float m)
 {
     float c = 1.0f - 0.5f * e;

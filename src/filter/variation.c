@@ -21,24 +21,29 @@ double ss_kernel_at_angle(const ss_kernel *k, double psi)
 }
 
 /* SUB finite differences per bin bound |W'| within it; the mean by the trapezoid rule. */
-void ss_variation_build(ss_variation *v, const ss_kernel *k)
+void ss_variation_build(ss_variation *v, const ss_kernel *k, int over_nl)
 {
     enum { SUB = 4, N = SS_VAR_BINS * SUB };
     const double dpsi = HALF_PI / N;
-    double mean = 0, w0 = ss_kernel_at_angle(k, 0.0);
+    double mean = 0, w0 = ss_kernel_at_angle(k, 0.0), v0 = w0;
     for (int b = 0; b < SS_VAR_BINS; b++) {
         double ga = 0, gr = 0;
         for (int s = 0; s < SUB; s++) {
             int i = b * SUB + s;
-            double w1 = ss_kernel_at_angle(k, (i + 1) * dpsi);
+            double w1 = ss_kernel_at_angle(k, (i + 1) * dpsi), v1 = w1;
+            if (over_nl) {
+                double cs = cos((i + 1) * dpsi);
+                v1 = cs > 1e-300 ? w1 / cs : v0;
+            }
             mean += 0.5 * (w0 * sin(i * dpsi) + w1 * sin((i + 1) * dpsi)) * dpsi;
-            double d = fabs(w1 - w0) / dpsi, lo = fmin(w0, w1);
+            double d = fabs(v1 - v0) / dpsi, lo = fmin(v0, v1);
             if (d > ga)
                 ga = d;
             double r = lo > 0 ? d / lo : INFINITY;
             if (r > gr)
                 gr = r;
             w0 = w1;
+            v0 = v1;
         }
         v->gabs[0][b] = (float)ga;
         v->grel[0][b] = (float)gr;
@@ -56,9 +61,13 @@ double ss_variation_max(const float t[SS_VAR_LOG][SS_VAR_BINS], double lo, doubl
         b0 = SS_VAR_BINS - 1;
     if (b1 < b0)
         b1 = b0;
-    int n = b1 - b0 + 1, j = 0;
+    int n = b1 - b0 + 1, j = 0; /* j = floor(log2 n) */
+#if defined(__GNUC__)
+    j = 31 - __builtin_clz((unsigned)n);
+#else
     while ((2 << j) <= n)
         j++;
+#endif
     float a = t[j][b0], b = t[j][b1 - (1 << j) + 1];
     return a > b ? a : b;
 }

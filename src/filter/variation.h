@@ -16,7 +16,10 @@ typedef struct ss_variation {
     double mean;                         /* Int W dOmega / 2 pi = Int W sin(psi) dpsi */
 } ss_variation;
 
-void ss_variation_build(ss_variation *v, const ss_kernel *k);
+/* over_nl: tabulate the variation of W / (n.l) instead of W (Charlie, whose weight peaks at the
+ * horizon: its node weights integrate the n.l kink over the node, so only the rest must be
+ * smooth across a node; method_convolve.c). The mean is always W's. */
+void ss_variation_build(ss_variation *v, const ss_kernel *k, int over_nl);
 
 /* The maximum of a table over psi in [lo, hi] (clamped to [0, pi/2]). */
 double ss_variation_max(const float t[SS_VAR_LOG][SS_VAR_BINS], double lo, double hi);

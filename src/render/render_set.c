@@ -15,22 +15,6 @@ void ss_render_set_free(ss_render_set *set)
     memset(set, 0, sizeof *set);
 }
 
-/* A cube whose level 0 is the pyramid level of `src` with face width <= size (the smallest
- * level when none is), mips rebuilt. */
-static ss_status level_copy(const ss_cubemap *src, int size, ss_cubemap *out, ss_error *err)
-{
-    int k = 0;
-    while (k + 1 < src->levels && ss_level_size(src->size, k) > size)
-        k++;
-    int w = ss_level_size(src->size, k);
-    ss_status st = ss_cubemap_alloc(out, w, 0, err);
-    if (st != SS_OK)
-        return st;
-    memcpy(out->level[0], src->level[k], (size_t)6 * w * w * 4 * sizeof(float));
-    ss_cubemap_build_mips(out, 0);
-    return SS_OK;
-}
-
 ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lut_size, int threads,
                                          const ss_executor *ex, ss_render_set *set, ss_error *err)
 {
@@ -41,7 +25,7 @@ ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lu
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: table size %d above 4096", lut_size);
     if (size <= 0)
         size = env->size < 64 ? env->size : 64;
-    ss_status st = level_copy(env, size, &set->source, err);
+    ss_status st = ss_cubemap_from_level(env, size, &set->source, err);
     ss_prefilter_options po;
     ss_prefilter_options_default(&po);
     po.threads = threads;
@@ -53,7 +37,7 @@ ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lu
     }
     if (st == SS_OK) {
         ss_cubemap small = {0};
-        st = level_copy(&set->source, set->source.size < 32 ? set->source.size : 32, &small, err);
+        st = ss_cubemap_from_level(&set->source, set->source.size < 32 ? set->source.size : 32, &small, err);
         if (st == SS_OK) {
             po.lobe = SS_LOBE_CHARLIE;
             po.size = small.size;
