@@ -141,6 +141,10 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
         return ss_error_set(err, SS_ERR_INVALID_ARG,
                             "fast filter: source size %d is not the output size %d times a power of two",
                             d->source_size, d->size);
+    /* A pyramid has at most 8 w^2 texels (6 faces, 4/3 for the levels): indices are 32-bit. */
+    if ((unsigned long long)d->source_size * (unsigned long long)d->source_size * 8ULL > UINT32_MAX)
+        return ss_error_set(err, SS_ERR_LIMIT, "fast filter: a source of face width %d is too large (at most 16384)",
+                            d->source_size);
     int full = ss_full_chain_levels(d->size);
     if (d->levels < 0 || d->levels > full)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: %d levels (a %d cube has at most %d)", d->levels,
@@ -204,7 +208,7 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
         lv->roughness = ss_level_roughness(d->mapping, l, f->levels);
         lv->alpha = ss_lobe_alpha(lv->roughness);
         if (lv->alpha <= 0)
-            continue; /* a mirror: the pyramid's area average (run_band) */
+            continue; /* a mirror: the pyramid's area average (copy_band) */
         if ((st = ss_fast_table_build(lv, &tree, f->off, scale, d->threads, d->executor, d->cancel, err)) != SS_OK)
             goto fail;
         size_t n = lv->start[(size_t)lv->w * lv->w];
@@ -275,16 +279,16 @@ ss_status ss_fast_filter_check(const ss_fast_filter *f, const ss_cubemap *src, c
     return SS_OK;
 }
 
-/* One face of the pyramid. Level 0: each texel's flux, and its solid-angle centroid and moment
- * (the source is uniform inside a texel). Coarser levels: fluxes add up (children partition
- * their parent: ss_tree_build keeps only levels that halve exactly); c and m_c merge as in
- * texel_sum.c, weighted by luminous flux: E[l] = sum_k a_k (1 - m_k / 2) c_k / sum_k a_k,
- * c = E / |E|, m = 2 (1 - |E|). A black node keeps its solid-angle centroid. */
 static inline const float *node(const ss_fast_filter *f, uint32_t i)
 {
     return f->pyr + 8 * ((size_t)i - f->off[1]);
 }
 
+/* One face of the pyramid. Level 0: each texel's flux, and its solid-angle centroid and moment
+ * (the source is uniform inside a texel). Coarser levels: fluxes add up (children partition
+ * their parent: ss_tree_build keeps only levels that halve exactly); c and m_c merge as in
+ * texel_sum.c, weighted by luminous flux: E[l] = sum_k a_k (1 - m_k / 2) c_k / sum_k a_k,
+ * c = E / |E|, m = 2 (1 - |E|). A black node keeps its solid-angle centroid. */
 static void pyramid_face(ss_fast_filter *f, const ss_cubemap *src, int face)
 {
     int w0 = f->d.source_size;
