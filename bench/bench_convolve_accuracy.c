@@ -3,14 +3,14 @@
  *
  *   bench_convolve_accuracy MAP [--size N] [--threads T] [--tolerance EPS] [--face-size F]
  *                               [--lobe ggx|charlie|lambert] [--mapping M] [--method M]
- *                               [--reps R] [--cache DIR] [--time-only]
+ *                               [--reps R] [--cache DIR]
  *
  * Loads MAP (any layout ss_load_environment reads), runs ss_reference (cached in DIR, default
  * /tmp, as raw floats keyed by map, sizes, lobe and mapping) and ss_prefilter with the method,
  * and prints per level rel_l1, energy of both, seam and face-edge continuity (src/metrics).
  * With --method fast it also times the filtering alone on a reused context (fastfilter.h),
- * best and median of R runs (default 20): the tables are built once per size. --time-only skips
- * the reference and the metrics (the fast method's scaling table). */
+ * best and median of R runs (default 20): the tables are built once per size. Timing alone,
+ * against size and threads: bench_fast_filter. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -106,7 +106,7 @@ int main(int argc, char **argv)
         return 2;
     }
     const char *map = argv[1], *cache_dir = "/tmp";
-    int reps = 20, time_only = 0;
+    int reps = 20;
     ss_prefilter_options opt;
     ss_prefilter_options_default(&opt);
     opt.size = 128;
@@ -115,11 +115,6 @@ int main(int argc, char **argv)
     ss_load_options lo;
     ss_load_options_default(&lo);
     for (int i = 2; i < argc; i += 2) {
-        if (!strcmp(argv[i], "--time-only")) {
-            time_only = 1;
-            i--;
-            continue;
-        }
         if (i + 1 >= argc) {
             fprintf(stderr, "%s needs a value\n", argv[i]);
             return 2;
@@ -163,8 +158,6 @@ int main(int argc, char **argv)
              opt.mapping == SS_MAPPING_LINEAR ? "" : ss_mapping_name(opt.mapping));
 
     int levels = ss_prefilter_level_count(&opt, opt.size);
-    if (time_only)
-        return opt.method == SS_METHOD_FAST ? time_fast(&src, &opt, levels, reps) : 2;
     if (ss_cubemap_alloc(&ref, opt.size, levels, &err) != SS_OK) {
         fprintf(stderr, "%s\n", err.message);
         return 1;

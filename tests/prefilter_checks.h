@@ -1,7 +1,7 @@
-/* Property checks shared by test_reference.c and test_convolve.c: each runs them through one
- * method (ss_reference, or ss_prefilter with the convolve method). Independent of the library's
- * own quadrature: the expected values come from 1D adaptive Simpson and fine midpoint rules
- * written here. */
+/* Property checks shared by test_reference.c, test_convolve.c and test_fast_filter.c: each runs
+ * them through ss_reference or ss_prefilter, with the method m (pc_options sets it).
+ * Independent of the library's own quadrature: the expected values come from 1D adaptive
+ * Simpson and fine midpoint rules written here. */
 #ifndef SS_TESTS_PREFILTER_CHECKS_H
 #define SS_TESTS_PREFILTER_CHECKS_H
 
@@ -93,26 +93,33 @@ static double pc_integral(const pc_kernel *k)
 typedef double (*pc_field)(const double d[3], void *user);
 
 /* Each texel holds the mean of f over it: an nsub x nsub midpoint rule with the cube Jacobian. */
+/* The mean of f over texel (face, x, y) of a face of width w: an nsub x nsub midpoint rule in
+ * (s, t) weighted by the exact Jacobian (1 + s^2 + t^2)^(-3/2), f taking unit directions. */
+static double pc_texel_mean(int face, int x, int y, int w, int nsub, pc_field f, void *user)
+{
+    double acc = 0, jw = 0;
+    for (int j = 0; j < nsub; j++)
+        for (int i = 0; i < nsub; i++) {
+            double s = 2.0 * (x + (i + 0.5) / nsub) / w - 1, t = 2.0 * (y + (j + 0.5) / nsub) / w - 1, d[3];
+            ss_face_st_to_dir(face, s, t, d);
+            double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], inv = 1.0 / sqrt(r2);
+            for (int a = 0; a < 3; a++)
+                d[a] *= inv;
+            double jac = inv * inv * inv;
+            acc += jac * f(d, user);
+            jw += jac;
+        }
+    return acc / jw;
+}
+
 static void pc_fill(ss_cubemap *cm, int nsub, pc_field f, void *user)
 {
     int w = cm->size;
     for (int face = 0; face < 6; face++)
         for (int y = 0; y < w; y++)
             for (int x = 0; x < w; x++) {
-                double acc = 0, jw = 0;
-                for (int j = 0; j < nsub; j++)
-                    for (int i = 0; i < nsub; i++) {
-                        double s = 2.0 * (x + (i + 0.5) / nsub) / w - 1, t = 2.0 * (y + (j + 0.5) / nsub) / w - 1, d[3];
-                        ss_face_st_to_dir(face, s, t, d);
-                        double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], inv = 1.0 / sqrt(r2);
-                        for (int a = 0; a < 3; a++)
-                            d[a] *= inv;
-                        double jac = inv * inv * inv;
-                        acc += jac * f(d, user);
-                        jw += jac;
-                    }
                 float *p = ss_cubemap_texel(cm, 0, face, x, y);
-                p[0] = p[1] = p[2] = (float)(acc / jw);
+                p[0] = p[1] = p[2] = (float)pc_texel_mean(face, x, y, w, nsub, f, user);
                 p[3] = 1.0f;
             }
 }
@@ -159,21 +166,23 @@ static void pc_check_constant(pc_method run, ss_method m, ss_lobe lobe, int src_
     ss_cubemap_free(&src);
 }
 
+typedef struct pc_lobe_at {
+    const pc_kernel *k;
+    const double *n;
+} pc_lobe_at;
+
+static double pc_lobe_field(const double d[3], void *u)
+{
+    const pc_lobe_at *a = u;
+    return ss_lobe_weight(a->k->lobe, a->k->weight, a->k->alpha, a->n[0] * d[0] + a->n[1] * d[1] + a->n[2] * d[2]);
+}
+
 /* Exact Int over texel (f, x, y) of W(n.l), by a fine midpoint rule with the exact Jacobian
  * rescaled to the exact solid angle. */
 static double pc_texel_integral(const pc_kernel *k, int face, int x, int y, int w, const double n[3], int nsub)
 {
-    double acc = 0, jw = 0;
-    for (int j = 0; j < nsub; j++)
-        for (int i = 0; i < nsub; i++) {
-            double s = 2.0 * (x + (i + 0.5) / nsub) / w - 1, t = 2.0 * (y + (j + 0.5) / nsub) / w - 1, d[3];
-            ss_face_st_to_dir(face, s, t, d);
-            double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], inv = 1.0 / sqrt(r2);
-            double c = (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) * inv, jac = inv * inv * inv;
-            acc += jac * ss_lobe_weight(k->lobe, k->weight, k->alpha, c);
-            jw += jac;
-        }
-    return ss_texel_solid_angle(x, y, w) * acc / jw;
+    pc_lobe_at a = {k, n};
+    return ss_texel_solid_angle(x, y, w) * pc_texel_mean(face, x, y, w, nsub, pc_lobe_field, &a);
 }
 
 /* One bright texel: level k must be L Int_texel W / Int W (the analytic lobe, normalised). */

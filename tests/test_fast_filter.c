@@ -7,13 +7,6 @@
 
 #include "splitsum/splitsum.h"
 
-static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt, ss_cubemap *out, ss_error *err)
-{
-    ss_prefilter_options o = *opt;
-    o.method = SS_METHOD_FAST;
-    return ss_prefilter(src, &o, out, err);
-}
-
 static void serial_executor(void *user, int count, ss_job_fn job, void *ctx)
 {
     int *calls = user;
@@ -31,17 +24,17 @@ int main(void)
 {
     int small = pc_small();
     int psrc = small ? 32 : 64, pout = small ? 8 : 16;
-    pc_check_constant(run_fast, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 1e-5);
+    pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 1e-5);
     /* One lit texel inside a coarse node is weighted at its centroid with its second moment
      * instead of its exact integral: measured worst 4.8e-3 relative, at 2-4 alpha from it. */
-    pc_check_single_texel(run_fast, SS_METHOD_FAST, psrc, pout, 1e-2);
-    pc_check_sh(run_fast, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 3e-3);
-    pc_check_rotation(run_fast, SS_METHOD_FAST, psrc, pout, 2e-2, 2e-3);
-    pc_check_determinism(run_fast, SS_METHOD_FAST, psrc, pout);
-    pc_check_cancel(run_fast, SS_METHOD_FAST, psrc, pout);
+    pc_check_single_texel(ss_prefilter, SS_METHOD_FAST, psrc, pout, 1e-2);
+    pc_check_sh(ss_prefilter, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 3e-3);
+    pc_check_rotation(ss_prefilter, SS_METHOD_FAST, psrc, pout, 2e-2, 2e-3);
+    pc_check_determinism(ss_prefilter, SS_METHOD_FAST, psrc, pout);
+    pc_check_cancel(ss_prefilter, SS_METHOD_FAST, psrc, pout);
     /* pmndrs_studio (small bright lights), 64 from 64: seam measured 4.07 with rel_l1 1.3e-3 (the
      * score is a ratio of error steps, blind to their size; the seed's bug scores 15-30). */
-    pc_check_real_map(run_fast, SS_METHOD_FAST, "env/rgbe/pmndrs_studio_512.hdr", small ? 32 : 64, small ? 16 : 64,
+    pc_check_real_map(ss_prefilter, SS_METHOD_FAST, "env/rgbe/pmndrs_studio_512.hdr", small ? 32 : 64, small ? 16 : 64,
                       5.0);
 
     ss_error err;
