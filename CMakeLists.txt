@@ -39,6 +39,9 @@ endif()
 file(GLOB SS_LIB_SOURCES CONFIGURE_DEPENDS
   src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c src/render/*.c)
 add_library(splitsum ${SS_LIB_SOURCES})
+# Its 8-lane sqrtf becomes one instruction only when sqrtf need not set errno (the library never
+# reads errno); its 8-lane helpers are static inline, so the AVX-argument ABI note does not apply.
+set_source_files_properties(src/filter/fast_pyramid.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
 target_include_directories(splitsum
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${STB_INCLUDE_DIR} ${OPENEXRCORE_INCLUDE_DIRS})

@@ -101,6 +101,23 @@ int main(void)
         for (int k = 0; k < a.levels; k++)
             texels += ss_level_size(size, k) * ss_level_size(size, k);
         CHECK(covered == 6 * texels);
+        /* The portable gather sums the same terms as the SIMD one the CPU picked (if any): they
+         * differ by float rounding only (fast_gather.h). */
+        ss_fast_filter_desc dp = d;
+        dp.portable = 1;
+        ss_fast_filter *fp = NULL;
+        CHECK(ss_fast_filter_create(&dp, &fp, &err) == SS_OK);
+        if (fp) {
+            CHECK(ss_fast_filter_run(fp, &src, &b, 1, NULL, &err) == SS_OK);
+            double worst = 0;
+            for (size_t i = 0; i < bytes / sizeof(float); i++) {
+                double r = fabs(mem[i] - a.data[i]) / (fabs(a.data[i]) + 1e-6);
+                worst = r > worst ? r : worst;
+            }
+            printf("portable vs picked gather: worst relative difference %.3g\n", worst);
+            CHECK_MSG(worst < 1e-4, "portable and SIMD gathers differ by %g", worst);
+            ss_fast_filter_destroy(fp);
+        }
         CHECK(ss_fast_filter_weights(f) > 0 && ss_fast_filter_bytes(f) > ss_fast_filter_weights(f));
         CHECK_NEAR(ss_fast_filter_roughness(f, a.levels - 1), 1.0, 1e-12);
 

@@ -44,6 +44,8 @@ typedef struct ss_fast_filter_desc {
     int threads;       /* for building the tables: <= 0 all CPUs */
     const ss_executor *executor; /* or an engine's job system for the set-up */
     volatile const int *cancel;  /* polled during the set-up: nonzero stops it (SS_ERR_INTERRUPTED) */
+    int portable;      /* 1: the portable gather even where the CPU has AVX2 + FMA (x86-64), which
+                          is picked otherwise; the two differ by float rounding (~1e-7) */
 } ss_fast_filter_desc;
 
 /* Measured with bench/bench_convolve_accuracy --method fast: see docs/fast.md. */

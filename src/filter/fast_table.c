@@ -23,13 +23,16 @@
 #include "variation.h"
 
 #define HALF_PI 1.5707963267948966
+/* Tolerances at scale 1, by measurement (bench_convolve_accuracy --method fast, 128 from 128,
+ * linear mapping, 4 real maps; worst level rel_l1 / worst seam / weights). With the nodes' full
+ * second-order term (fast_table.h): EPS 1.5, SHARE 0.05: 0.049 % / 3.8 / 2.58 M; EPS 2 with
+ * SHARE 0.5: 0.14 % / 4.1 / 1.22 M; 0.75: 0.19 % / 4.9 / 1.10 M; 1: 0.23 % / 5.1 / 1.03 M;
+ * 2: 0.77 % (blender_studio) / 4.6 / 0.88 M. KAPPA 0.2 instead of 0.05: seams of 13-15 (big
+ * nodes across the horizon, where W ends). With the isotropic term alone, EPS 1.5 and SHARE 0.05
+ * were needed for 0.18 %. */
 #define KAPPA 0.05
-/* Tolerances at scale 1, by measurement (bench_convolve_accuracy --method fast, blender_sunrise
- * 128 from 128, worst level rel_l1 / weights / filter time on 2 threads): EPS 1.5 with
- * SHARE 1e-4: 0.48 % / 13.2 M / 97 ms; SHARE 1e-2: 0.48 % / 4.2 M / 35 ms; 5e-2: 0.72 % /
- * 2.6 M / 22 ms; 0.2: 1.17 % / 1.7 M / 13 ms. EPS 2.5 at 5e-2: 1.53 %. */
-#define EPS 1.5
-#define SHARE 0.05
+#define EPS 2.0
+#define SHARE 0.5
 #define SUBTEXEL_Q 16.0
 #define SUBTEXEL_MAX 32
 
@@ -70,6 +73,7 @@ static void push(entries *e, uint32_t i, double s, int fixed)
 typedef struct table_ctx {
     const ss_tree *t;
     const size_t *off;
+    const uint32_t *gnode; /* a constant source's pyramid, gather records (fast_table.h) */
     ss_kernel k;
     ss_variation var;
     double eps, floor_w, w0, share_tol;
@@ -96,17 +100,23 @@ static int subdivision(const table_ctx *c, double omega, double e)
     return s < 1 ? 1 : s > SUBTEXEL_MAX ? SUBTEXEL_MAX : (int)s;
 }
 
-/* The node's weight for the normalisation: W at its solid-angle centroid with its second-moment
- * term times its solid angle; a level-0 texel near a narrow lobe's axis, its texel integral. */
-static double node_weight(const table_ctx *c, int p, int f, int x, int y, size_t i, const double d[3])
+/* The node's weight for the normalisation. A coarse node: what the run time computes for a
+ * constant source (fast_gather.h: W at the centroid with the tensor's second-order term, times
+ * the node's summed solid angle), so a constant probe is reproduced; a level-0 texel: W at its
+ * centroid with its moment term, or near a narrow lobe's axis its texel integral. */
+static double node_weight(const table_ctx *c, int p, int f, int x, int y, size_t i, uint32_t gi, const double d[3])
 {
     const ss_tree_level *L = &c->t->lv[p];
-    double ex = d[0] - L->ox[i], ey = d[1] - L->oy[i], ez = d[2] - L->oz[i], e = ex * ex + ey * ey + ez * ez;
-    if (p == 0) {
-        int s = subdivision(c, L->om[i], e);
-        if (s > 1)
-            return ss_texel_integral(&c->k, f, x, y, L->w, s, L->om[i], d);
+    if (p > 0) {
+        const uint32_t *n = c->gnode + SS_FAST_GNODE * ((size_t)gi / 4);
+        float om;
+        memcpy(&om, n, sizeof om); /* the flux of a constant 1: the summed solid angle */
+        return ss_fast_node_weight(c->k.k1, d, n) * om;
     }
+    double ex = d[0] - L->ox[i], ey = d[1] - L->oy[i], ez = d[2] - L->oz[i], e = ex * ex + ey * ey + ez * ez;
+    int s = subdivision(c, L->om[i], e);
+    if (s > 1)
+        return ss_texel_integral(&c->k, f, x, y, L->w, s, L->om[i], d);
     return ss_kernel_eval_node(&c->k, e, L->mo[i]) * L->om[i];
 }
 
@@ -148,10 +158,10 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
                     }
                     if (keep > 0) {
-                        double wgt = sh * keep * node_weight(c, p, f, x, y, i, d);
+                        uint32_t gi = (uint32_t)(4 * (ss_fast_pyramid_index(c->off, p, L->w, f, x, y) - (p ? c->off[1] : 0)));
+                        double wgt = sh * keep * node_weight(c, p, f, x, y, i, gi, d);
                         if (wgt > 0) {
                             /* Level 0 is uniform inside each texel: its weight is final. */
-                            uint32_t gi = ss_fast_pyramid_index(c->off, p, L->w, f, x, y);
                             push(out, gi, p == 0 ? wgt / L->om[i] : sh * keep, p == 0);
                             den += wgt;
                         }
@@ -169,6 +179,10 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
             }
     return den;
 }
+
+/* Kernel entries are gathered in blocks of SS_FAST_BLOCK (fast_gather.h): each texel's run is
+ * padded to whole blocks. */
+static size_t kernel_pad(size_t n) { return (SS_FAST_BLOCK - n % SS_FAST_BLOCK) % SS_FAST_BLOCK; }
 
 /* One row of face 0: each texel's cut, fixed entries first (a stable partition keeps the
  * traversal order, so the table does not depend on the thread count). */
@@ -196,7 +210,8 @@ static void row_job(void *vctx, int y)
     }
 }
 
-ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, double scale, int threads,
+ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode, double scale,
+                              int threads,
                               const ss_executor *ex, volatile const int *cancel, ss_error *err)
 {
     table_ctx *c = calloc(1, sizeof *c);
@@ -206,6 +221,7 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
         return ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the table builder");
     c->t = t;
     c->off = off;
+    c->gnode = gnode;
     c->w = w;
     c->eps = EPS * scale;
     ss_kernel_init(&c->k, SS_LOBE_GGX, SS_WEIGHT_KARIS, lv->alpha);
@@ -232,13 +248,13 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
         goto done;
     }
     size_t total = 0;
-    for (int y = 0; y < w; y++) {
+    for (int y = 0; y < w; y++)
         if (c->rows[y].fail) {
             st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the weights of a %d level", w);
             goto done;
         }
-        total += c->rows[y].n;
-    }
+    for (size_t i = 0; i < tex; i++)
+        total += c->count[i] + kernel_pad(c->count[i] - c->nfixed[i]);
     if (total > UINT32_MAX) {
         st = ss_error_set(err, SS_ERR_LIMIT, "fast filter: the %d level needs more than 2^32 weights", w);
         goto done;
@@ -263,6 +279,11 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
                 lv->s[dst] = e->s[j];
             }
             pos += c->count[t0];
+            /* Zero weights on a copy of the last node (finite, so 0 W L = 0). */
+            for (size_t k = kernel_pad(c->count[t0] - c->nfixed[t0]); k > 0; k--, pos++) {
+                lv->idx[pos] = lv->idx[pos - 1];
+                lv->s[pos] = 0.0f;
+            }
         }
     }
     lv->start[tex] = (uint32_t)pos;

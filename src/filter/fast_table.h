@@ -6,7 +6,8 @@
  * A texel's entries come in two runs. Fixed entries [start, split) are level-0 texels, whose
  * weight does not depend on the radiance: s is the texel's integral of W times its share of the
  * cut, divided by its solid angle, and it multiplies the texel's flux L Omega. Kernel entries
- * [split, next start) are coarser nodes: s is the node's share of the cut, and the run time
+ * [split, next start) are coarser nodes, in whole blocks of SS_FAST_BLOCK (padded with zero
+ * weights): s is the node's share of the cut, and the run time
  * evaluates W at the node's luminous-flux centroid with its flux second moment, so a bright
  * texel inside a coarse node is weighted where it is (the default method's treatment, made
  * into a gather). inv_den is 1 / sum of the weights at the solid-angle centroids: the
@@ -15,8 +16,67 @@
 #define SS_FILTER_FAST_TABLE_H
 
 #include <stdint.h>
+#include <string.h>
 
 #include "texel_sum.h"
+
+#define SS_FAST_BLOCK 8
+
+/* A pyramid node (levels >= 1) as stage 0 merges it, SS_FAST_NODE floats: flux R G B,
+ * m = E|l - c|^2, c (3), luminous flux Y Omega, T = E[(l - c)(l - c)^T] as xx yy zz xy xz yz,
+ * 2 unused; c, m and T by luminous flux (fast_filter.c's pyramid). */
+#define SS_FAST_NODE 16
+
+/* The same node as the gathers read it, SS_FAST_GNODE 32-bit words (32 bytes: the gather's
+ * cost follows the bytes it touches): flux R G B, c (3) as floats, then (m, a_x) and (a_y, a_z)
+ * as pairs of bfloat16 (the high 16 bits of a float; 8-bit mantissa, enough for the
+ * second-order terms they carry). T, to second order in the node size, is
+ * (m / 2)(I - c c^T) + a a^T - (c x a)(c x a)^T: its isotropic part in the tangent plane
+ * and its traceless part, which has two degrees of freedom, a tangent vector a with |a|^2 the
+ * eigenvalue and a along its axis (fast_filter.c). */
+#define SS_FAST_GNODE 8
+
+static inline uint32_t ss_bf16(float v)
+{
+    uint32_t b;
+    memcpy(&b, &v, sizeof b);
+    return (b + 0x7FFFu + ((b >> 16) & 1u)) >> 16; /* round to nearest even */
+}
+static inline float ss_bf16_hi(uint32_t w)
+{
+    float f;
+    w &= 0xFFFF0000u;
+    memcpy(&f, &w, sizeof f);
+    return f;
+}
+static inline float ss_bf16_lo(uint32_t w)
+{
+    float f;
+    w <<= 16;
+    memcpy(&f, &w, sizeof f);
+    return f;
+}
+
+/* The node's kernel weight at direction d: W + m c W_e + 2 q W_ee with q = r^T T r, r = d - c,
+ * the second-order expansion of the mean of W = c / (1 + k1 e)^2 over the node's flux. With T as
+ * above and r.c = -e/2: q = (m / 2) e (1 - e/4) + (d.a)^2 - (d.(c x a))^2. The isotropic part
+ * alone is texel_sum.h's (m / 4) Lap W; the rest is there because the radial and the tangential
+ * curvature of a zonal kernel differ (W_rr - W_tt = 4 e (1 - e/4) W_ee) and a node's flux need
+ * not spread evenly. In double, for the tables; the gathers have the float forms. */
+static inline double ss_fast_node_weight(float k1, const double d[3], const uint32_t *n)
+{
+    float v[6];
+    memcpy(v, n, sizeof v);
+    double r[3] = {d[0] - v[3], d[1] - v[4], d[2] - v[5]}, e = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    double m = ss_bf16_hi(n[6]), a[3] = {ss_bf16_lo(n[6]), ss_bf16_hi(n[7]), ss_bf16_lo(n[7])};
+    double g[3] = {v[4] * a[2] - v[5] * a[1], v[5] * a[0] - v[3] * a[2], v[3] * a[1] - v[4] * a[0]};
+    double da = d[0] * a[0] + d[1] * a[1] + d[2] * a[2], dg = d[0] * g[0] + d[1] * g[1] + d[2] * g[2];
+    double c = 1.0 - 0.5 * e, iu = 1.0 / (1.0 + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+    double we = -0.5 * iu2 - 2.0 * k1 * c * iu3, wee = 2.0 * k1 * iu3 + 6.0 * (double)k1 * k1 * c * iu2 * iu2;
+    double q = 0.5 * m * e * (1.0 - 0.25 * e) + da * da - dg * dg;
+    double w = c * iu2 + m * c * we + 2.0 * q * wee;
+    return c > 0 && w > 0 ? w : 0.0;
+}
 
 typedef struct ss_fast_level {
     int w;           /* face width of the output level */
@@ -24,7 +84,11 @@ typedef struct ss_fast_level {
     float k1;        /* GGX karis: W = c / (1 + k1 e)^2 (texel_sum.h) */
     uint32_t *start; /* w * w + 1 offsets; texel (x, y) of face 0 at y * w + x */
     uint32_t *split; /* w * w: first kernel entry of each texel */
-    uint32_t *idx;   /* pyramid texel (ss_fast_pyramid_index) */
+    uint32_t *idx;   /* table index: 4 k for level-0 texel k (the pyramid index) in fixed
+                        entries, 4 g for node off[1] + g in kernel entries. 4 x the index is the
+                        byte offset into a rotation table and a quarter of the byte offset into
+                        the flux (16-byte texels) or the gather records (32 bytes), so the
+                        gathers address all three without arithmetic. */
     float *s;
     float *inv_den;  /* w * w */
 } ss_fast_level;
@@ -36,9 +100,10 @@ static inline uint32_t ss_fast_pyramid_index(const size_t *off, int p, int w, in
 }
 
 /* Builds lv's table (lv->w, lv->alpha set) over the geometry of tree t, whose level offsets
- * are off. scale multiplies the cut's tolerances (1 = the measured default). Jobs go through
+ * are off; gnode: the gather records of a constant source's pyramid, for the normalisation. scale multiplies the cut's tolerances (1 = the measured default). Jobs go through
  * ex / threads; a nonzero *cancel stops the build with SS_ERR_INTERRUPTED. */
-ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, double scale, int threads,
+ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode, double scale,
+                              int threads,
                               const ss_executor *ex, volatile const int *cancel, ss_error *err);
 void ss_fast_table_free(ss_fast_level *lv);
 

@@ -75,6 +75,26 @@ static void texel_moments(int f, int x, int y, int w, double o[3], double *m)
     merge_moments(16, wts, (const double(*)[3])dirs, ms, o, m, fb);
 }
 
+void ss_texel_second_moment(int f, int x, int y, int w, const double o[3], double t[6])
+{
+    static const double gx[4] = {0.5 - 0.43056815579702629, 0.5 - 0.16999052179242813, 0.5 + 0.16999052179242813,
+                                 0.5 + 0.43056815579702629};
+    static const double gw[4] = {0.17392742256872693, 0.32607257743127307, 0.32607257743127307, 0.17392742256872693};
+    double sw = 0, acc[6] = {0, 0, 0, 0, 0, 0};
+    for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 4; i++) {
+            double s = 2.0 * (x + gx[i]) / w - 1.0, u = 2.0 * (y + gx[j]) / w - 1.0, v[3];
+            ss_face_st_to_dir(f, s, u, v);
+            double inv = 1.0 / sqrt(1.0 + s * s + u * u), wt = gw[i] * gw[j] * inv * inv * inv;
+            double r[3] = {v[0] * inv - o[0], v[1] * inv - o[1], v[2] * inv - o[2]};
+            acc[0] += wt * r[0] * r[0], acc[1] += wt * r[1] * r[1], acc[2] += wt * r[2] * r[2];
+            acc[3] += wt * r[0] * r[1], acc[4] += wt * r[0] * r[2], acc[5] += wt * r[1] * r[2];
+            sw += wt;
+        }
+    for (int c = 0; c < 6; c++)
+        t[c] = acc[c] / sw;
+}
+
 /* Centroids and second moments of node i (face f, texel x, y) from its four children in the
  * finer level C: by solid angle (o, mo) and by luminous flux (c, mc). */
 static void centroids(const ss_tree_level *C, ss_tree_level *L, int f, int x, int y, size_t i)

@@ -102,6 +102,10 @@ double ss_subtexel_radius(const ss_kernel *k, const ss_tree *t, double q);
 void ss_subtexel_correct(const ss_kernel *k, const ss_tree *t, double q, double radius, const double d[3],
                          double acc[4]);
 
+/* E[(l - o)(l - o)^T] over level-0 texel (f, x, y) of a w cube by solid angle, about the unit
+ * direction o: xx, yy, zz, xy, xz, yz (the 4 x 4 Gauss-Legendre rule of the tree's moments). */
+void ss_texel_second_moment(int f, int x, int y, int w, const double o[3], double t[6]);
+
 /* Int_{texel} W over s x s cells in face coordinates, 2 x 2 Gauss points per cell, with the
  * exact Jacobian (1 + s^2 + t^2)^(-3/2), the weights rescaled to the exact solid angle `omega`. */
 double ss_texel_integral(const ss_kernel *k, int face, int x, int y, int w, int s, double omega, const double d[3]);

@@ -1,0 +1,77 @@
+/* The portable gather (fast_gather.h): GCC / clang vector extensions, 8 kernel entries per
+ * block; kernel runs are padded to whole blocks by the table. */
+#include <string.h>
+
+#include "fast_gather.h"
+
+typedef float v4f __attribute__((vector_size(16)));
+typedef float v8f __attribute__((vector_size(32)));
+typedef int v8i __attribute__((vector_size(32)));
+
+/* ss_fast_node_weight (fast_table.h) on 8 lanes, given q; the clamps as masks. Pointers,
+ * not values: an AVX-sized vector passed by value would change the ABI without AVX. */
+static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, const v8f *pq, v8f *out)
+{
+    v8f e = *pe, m = *pm, q = *pq;
+    const v8f one = {1, 1, 1, 1, 1, 1, 1, 1}, zero = {0, 0, 0, 0, 0, 0, 0, 0};
+    v8f c = one - 0.5f * e;
+    v8f iu = one / (one + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+    v8f we = -0.5f * iu2 - 2.0f * k1 * c * iu3;
+    v8f wee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
+    v8f w = c * iu2 + m * c * we + 2.0f * q * wee;
+    v8i keep = (w > zero) & (c > zero);
+    *out = (v8f)((v8i)w & keep);
+}
+
+static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t, int face, const float d[3],
+                         float *o)
+{
+    const float k1 = lv->k1;
+    uint32_t e = lv->start[t], e1 = lv->split[t], e2 = lv->start[t + 1];
+    v4f acc = {0, 0, 0, 0};
+    for (; e < e1; e++) {
+        v4f L;
+        memcpy(&L, ss_fast_flux(s, ss_fast_rot(s->perm0[face], lv->idx[e])), sizeof L);
+        acc += lv->s[e] * L;
+    }
+    for (; e < e2; e += 8) {
+        float fl[8][4];
+        v8f m, sw, e8, q;
+        for (int i = 0; i < 8; i++) {
+            const uint32_t *n = ss_fast_node(s, ss_fast_rot(s->permu[face], lv->idx[e + i]));
+            float v[6];
+            memcpy(v, n, sizeof v);
+            float rx = d[0] - v[3], ry = d[1] - v[4], rz = d[2] - v[5];
+            float a0 = ss_bf16_lo(n[6]), a1 = ss_bf16_hi(n[7]), a2 = ss_bf16_lo(n[7]);
+            float g0 = v[4] * a2 - v[5] * a1, g1 = v[5] * a0 - v[3] * a2, g2 = v[3] * a1 - v[4] * a0;
+            float da = d[0] * a0 + d[1] * a1 + d[2] * a2, dg = d[0] * g0 + d[1] * g1 + d[2] * g2;
+            m[i] = ss_bf16_hi(n[6]);
+            e8[i] = rx * rx + ry * ry + rz * rz;
+            q[i] = 0.5f * m[i] * e8[i] * (1.0f - 0.25f * e8[i]) + da * da - dg * dg;
+            fl[i][0] = v[0], fl[i][1] = v[1], fl[i][2] = v[2], fl[i][3] = 0.0f;
+        }
+        memcpy(&sw, lv->s + e, sizeof sw);
+        v8f wt;
+        ggx_node_weight8(k1, &e8, &m, &q, &wt);
+        wt *= sw;
+        for (int i = 0; i < 8; i++) {
+            v4f L;
+            memcpy(&L, fl[i], sizeof L);
+            acc += wt[i] * L;
+        }
+    }
+    float inv = lv->inv_den[t];
+    o[0] = acc[0] * inv, o[1] = acc[1] * inv, o[2] = acc[2] * inv, o[3] = 1.0f;
+}
+
+void ss_fast_gather_row(const ss_fast_src *s, const ss_fast_level *lv, int y, float *const out[6])
+{
+    int w = lv->w;
+    for (int x = 0; x < w; x++)
+        for (int face = 0; face < 6; face++) {
+            float d[3];
+            ss_texel_dir(face, x, y, w, d);
+            size_t t = (size_t)y * w + x;
+            gather_texel(s, lv, t, face, d, out[face] + t * 4);
+        }
+}

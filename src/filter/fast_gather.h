@@ -1,0 +1,47 @@
+/* The run-time gather of the fast filter (fastfilter.h): one row of one output level, all six
+ * faces, from the in-context pyramid through a level's table (fast_table.h). Two builds of the
+ * same sums: a portable one (GCC / clang vector extensions, SSE2 on x86-64) and an x86-64 AVX2 +
+ * FMA one, picked once per context. Each is deterministic (a fixed summation order per table),
+ * so the output does not depend on threads or slicing; the two differ by float rounding (FMA,
+ * lane order), about 1e-7 relative. Internal header. */
+#ifndef SS_FILTER_FAST_GATHER_H
+#define SS_FILTER_FAST_GATHER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fast_table.h"
+
+typedef struct ss_fast_src {
+    const float *flux0;      /* pyramid level 0: 4 floats per texel, flux (R G B), Y Omega */
+    const uint32_t *pyr;     /* levels >= 1: SS_FAST_GNODE words per texel (fast_table.h), from
+                                pyramid index off1 on */
+    /* Table index of a face-0 node -> table index of its rotation for face f (fast_table.h),
+     * level 0 and levels >= 1; NULL for face 0. Index bytes into these: see the gathers. */
+    const uint32_t *perm0[6], *permu[6];
+} ss_fast_src;
+
+/* Table index i (fast_table.h) -> its rotation, its level-0 flux, its gather record. */
+static inline uint32_t ss_fast_rot(const uint32_t *perm, uint32_t i)
+{
+    return perm ? *(const uint32_t *)(const void *)((const char *)perm + i) : i;
+}
+static inline const float *ss_fast_flux(const ss_fast_src *s, uint32_t i)
+{
+    return (const float *)(const void *)((const char *)s->flux0 + (size_t)i * 4);
+}
+static inline const uint32_t *ss_fast_node(const ss_fast_src *s, uint32_t i)
+{
+    return (const uint32_t *)(const void *)((const char *)s->pyr + (size_t)i * 8);
+}
+
+/* Row y of level lv for every face: out[f] is face f's level memory (RGBA float). */
+typedef void (*ss_fast_gather_fn)(const ss_fast_src *s, const ss_fast_level *lv, int y, float *const out[6]);
+
+void ss_fast_gather_row(const ss_fast_src *s, const ss_fast_level *lv, int y, float *const out[6]);
+
+/* NULL where the build or the CPU lacks AVX2 + FMA (and AVX-512VL for the second). */
+ss_fast_gather_fn ss_fast_gather_avx2(void);
+ss_fast_gather_fn ss_fast_gather_avx512(void);
+
+#endif

@@ -1,0 +1,154 @@
+/* The x86-64 gather (fast_gather.h), GCC / clang only: target attributes, so the rest of the
+ * library stays baseline and the choice is made at run time. Included by fast_gather_avx2.c
+ * (AVX2 + FMA) and fast_gather_avx512.c (the same code with AVX-512VL enabled, which gives it 32
+ * vector registers: measured 3-6 % faster); each defines SS_GATHER_TARGET, SS_GATHER_CPU (the
+ * __builtin_cpu_supports test) and SS_GATHER_GET (the getter's name).
+ *
+ * Fixed entries: the six faces share a texel's table, so each entry's index and weight are read
+ * once and its six level-0 texels go two faces per 256-bit register (three independent FMA
+ * chains). Kernel entries, 8 per block and one face at a time: the 8 node records (8 floats
+ * each) are read as 128-bit halves into four registers per half and transposed in-lane, which
+ * gives R, G, B, m and c x, y, z as 8-lane vectors; the kernel (ss_ggx_node_weight) runs on 8
+ * lanes and the flux accumulates in three 8-lane sums, added across lanes at the end. */
+#include "fast_gather.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+
+#define AVX2 __attribute__((target(SS_GATHER_TARGET)))
+
+AVX2 static inline __m256 load2(const float *lo, const float *hi)
+{
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lo)), _mm_loadu_ps(hi), 1);
+}
+
+/* Rows a0..a3 (4 floats per 128-bit lane) to columns, per lane. */
+AVX2 static inline void transpose4(__m256 a0, __m256 a1, __m256 a2, __m256 a3, __m256 *c0, __m256 *c1, __m256 *c2,
+                                   __m256 *c3)
+{
+    __m256 t0 = _mm256_unpacklo_ps(a0, a1), t1 = _mm256_unpackhi_ps(a0, a1);
+    __m256 t2 = _mm256_unpacklo_ps(a2, a3), t3 = _mm256_unpackhi_ps(a2, a3);
+    *c0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+    *c1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    *c2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    *c3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+/* ss_fast_node_weight (fast_table.h) on 8 lanes, given q = r^T T r, in powers of iu = 1 / (1 + k1 e):
+ * W + m c W_e + 2 q W_ee = iu^2 (A + iu (B + iu C)), A = c (1 - m/2), B = 4 k1 q - 2 k1 m c^2,
+ * C = 12 k1^2 c q. */
+AVX2 static inline __m256 ggx_node_weight8(__m256 k1, __m256 e, __m256 m, __m256 q)
+{
+    const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f), zero = _mm256_setzero_ps();
+    const __m256 k2 = _mm256_add_ps(k1, k1), k4 = _mm256_add_ps(k2, k2);
+    const __m256 k12 = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(12.0f), k1), k1);
+    __m256 c = _mm256_fnmadd_ps(half, e, one);
+    __m256 iu = _mm256_div_ps(one, _mm256_fmadd_ps(k1, e, one));
+    __m256 mc = _mm256_mul_ps(m, c);
+    __m256 A = _mm256_fnmadd_ps(half, mc, c);
+    __m256 B = _mm256_fmsub_ps(k4, q, _mm256_mul_ps(k2, _mm256_mul_ps(mc, c)));
+    __m256 C = _mm256_mul_ps(_mm256_mul_ps(k12, c), q);
+    __m256 h = _mm256_fmadd_ps(iu, _mm256_fmadd_ps(iu, C, B), A);
+    __m256 w = _mm256_max_ps(_mm256_mul_ps(_mm256_mul_ps(iu, iu), h), zero);
+    return _mm256_and_ps(w, _mm256_cmp_ps(c, zero, _CMP_GT_OQ));
+}
+
+AVX2 static inline float hsum(__m256 v)
+{
+    __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+    s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+    s = _mm_add_ss(s, _mm_movehdup_ps(s));
+    return _mm_cvtss_f32(s);
+}
+
+/* The kernel entries [e, e2) of one face (perm NULL: face 0) for direction d. */
+AVX2 static inline void kernel_run(const ss_fast_src *s, const ss_fast_level *lv, uint32_t e, uint32_t e2,
+                                   const uint32_t *perm, const float d[3], float out[3])
+{
+    const __m256 k1 = _mm256_set1_ps(lv->k1);
+    const __m256 dx = _mm256_set1_ps(d[0]), dy = _mm256_set1_ps(d[1]), dz = _mm256_set1_ps(d[2]);
+    __m256 ar = _mm256_setzero_ps(), ag = ar, ab = ar;
+    const __m256 quarter = _mm256_set1_ps(0.25f), half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
+    const __m256i hi16 = _mm256_set1_epi32((int)0xFFFF0000u);
+    for (; e < e2; e += 8) {
+        const float *n[8];
+        for (int i = 0; i < 8; i++) {
+            n[i] = (const float *)(const void *)ss_fast_node(s, ss_fast_rot(perm, lv->idx[e + i]));
+        }
+        __m256 r, g, b, cx, cy, cz, w6, w7;
+        transpose4(load2(n[0], n[4]), load2(n[1], n[5]), load2(n[2], n[6]), load2(n[3], n[7]), &r, &g, &b, &cx);
+        transpose4(load2(n[0] + 4, n[4] + 4), load2(n[1] + 4, n[5] + 4), load2(n[2] + 4, n[6] + 4),
+                   load2(n[3] + 4, n[7] + 4), &cy, &cz, &w6, &w7);
+        __m256 m = _mm256_and_ps(w6, _mm256_castsi256_ps(hi16));
+        __m256 a0 = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(w6), 16));
+        __m256 a1 = _mm256_and_ps(w7, _mm256_castsi256_ps(hi16));
+        __m256 a2 = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(w7), 16));
+        __m256 ex = _mm256_sub_ps(dx, cx), ey = _mm256_sub_ps(dy, cy), ez = _mm256_sub_ps(dz, cz);
+        __m256 e8 = _mm256_fmadd_ps(ez, ez, _mm256_fmadd_ps(ey, ey, _mm256_mul_ps(ex, ex)));
+        __m256 gx = _mm256_fmsub_ps(cy, a2, _mm256_mul_ps(cz, a1));
+        __m256 gy = _mm256_fmsub_ps(cz, a0, _mm256_mul_ps(cx, a2));
+        __m256 gz = _mm256_fmsub_ps(cx, a1, _mm256_mul_ps(cy, a0));
+        __m256 da = _mm256_fmadd_ps(dz, a2, _mm256_fmadd_ps(dy, a1, _mm256_mul_ps(dx, a0)));
+        __m256 dg = _mm256_fmadd_ps(dz, gz, _mm256_fmadd_ps(dy, gy, _mm256_mul_ps(dx, gx)));
+        __m256 iso = _mm256_mul_ps(_mm256_mul_ps(half, m), _mm256_mul_ps(e8, _mm256_fnmadd_ps(quarter, e8, one)));
+        __m256 q = _mm256_fnmadd_ps(dg, dg, _mm256_fmadd_ps(da, da, iso));
+        __m256 wt = _mm256_mul_ps(_mm256_loadu_ps(lv->s + e), ggx_node_weight8(k1, e8, m, q));
+        ar = _mm256_fmadd_ps(wt, r, ar);
+        ag = _mm256_fmadd_ps(wt, g, ag);
+        ab = _mm256_fmadd_ps(wt, b, ab);
+    }
+    out[0] = hsum(ar), out[1] = hsum(ag), out[2] = hsum(ab);
+}
+
+AVX2 static void gather_row_avx2(const ss_fast_src *s, const ss_fast_level *lv, int y, float *const out[6])
+{
+    int w = lv->w;
+    const uint32_t *const *pm = s->perm0;
+    for (int x = 0; x < w; x++) {
+        size_t t = (size_t)y * w + x;
+        uint32_t e0 = lv->start[t], e1 = lv->split[t], e2 = lv->start[t + 1];
+        __m256 a01 = _mm256_setzero_ps(), a23 = a01, a45 = a01;
+        for (uint32_t e = e0; e < e1; e++) {
+            uint32_t i = lv->idx[e];
+            __m256 sw = _mm256_broadcast_ss(lv->s + e);
+            a01 = _mm256_fmadd_ps(sw, load2(ss_fast_flux(s, i), ss_fast_flux(s, ss_fast_rot(pm[1], i))), a01);
+            a23 = _mm256_fmadd_ps(sw, load2(ss_fast_flux(s, ss_fast_rot(pm[2], i)), ss_fast_flux(s, ss_fast_rot(pm[3], i))), a23);
+            a45 = _mm256_fmadd_ps(sw, load2(ss_fast_flux(s, ss_fast_rot(pm[4], i)), ss_fast_flux(s, ss_fast_rot(pm[5], i))), a45);
+        }
+        float fixed[6][4];
+        _mm_storeu_ps(fixed[0], _mm256_castps256_ps128(a01));
+        _mm_storeu_ps(fixed[1], _mm256_extractf128_ps(a01, 1));
+        _mm_storeu_ps(fixed[2], _mm256_castps256_ps128(a23));
+        _mm_storeu_ps(fixed[3], _mm256_extractf128_ps(a23, 1));
+        _mm_storeu_ps(fixed[4], _mm256_castps256_ps128(a45));
+        _mm_storeu_ps(fixed[5], _mm256_extractf128_ps(a45, 1));
+        float inv = lv->inv_den[t];
+        for (int face = 0; face < 6; face++) {
+            float d[3], k[3] = {0, 0, 0};
+            ss_texel_dir(face, x, y, w, d);
+            if (e2 > e1) {
+                if (face == 0)
+                    kernel_run(s, lv, e1, e2, NULL, d, k);
+                else
+                    kernel_run(s, lv, e1, e2, s->permu[face], d, k);
+            }
+            float *o = out[face] + t * 4;
+            o[0] = (fixed[face][0] + k[0]) * inv;
+            o[1] = (fixed[face][1] + k[1]) * inv;
+            o[2] = (fixed[face][2] + k[2]) * inv;
+            o[3] = 1.0f;
+        }
+    }
+}
+
+ss_fast_gather_fn SS_GATHER_GET(void)
+{
+    __builtin_cpu_init();
+    return SS_GATHER_CPU ? gather_row_avx2 : NULL;
+}
+
+#else
+
+ss_fast_gather_fn SS_GATHER_GET(void) { return NULL; }
+
+#endif

@@ -1,0 +1,48 @@
+/* The fast filter's source pyramid (stage 0 of fastfilter.h): per node, the flux and the
+ * moments of the luminous flux that the gathers weight it by. Internal header.
+ *
+ * Each node n (levels >= 1) carries its luminous flux Y = sum Y_k and the first and second
+ * moments of that flux about its solid-angle centroid o_n, M1 = sum Y_k (l - o_n) and
+ * M2 = sum Y_k (l - o_n)(l - o_n)^T over its texels. About a fixed point they add up, so a
+ * parent is the sum of its four children shifted from o_k to o_P by D = o_k - o_P:
+ *     M1 += M1_k + Y_k D,   M2 += M2_k + D M1_k^T + M1_k D^T + Y_k D D^T,
+ * and about a nearby fixed point they are small numbers, so float keeps their precision (raw
+ * moments about the origin would cancel to nothing in the tensor). A level-0 texel is uniform,
+ * so its moments are its geometry times Y_k: those shifted terms are tabulated per texel. From
+ * the moments, per node: the luminous-flux centroid c = (o + M1 / Y) / |o + M1 / Y|, the tensor
+ * T = E[(l - c)(l - c)^T] = M2 / Y - v d^T - d v^T + d d^T (v = M1 / Y, d = c - o) and its
+ * trace m = E|l - c|^2, packed into the gather record (fast_table.h). A black node keeps o and
+ * its geometric moment. */
+#ifndef SS_FILTER_FAST_PYRAMID_H
+#define SS_FILTER_FAST_PYRAMID_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fast_table.h"
+
+typedef struct ss_fast_pyramid {
+    int w0, levels;
+    size_t off[SS_MAX_LEVELS + 1]; /* texel offsets per level (ss_fast_pyramid_index) */
+    size_t nu;                     /* texels of the levels >= 1 */
+    float *om[SS_MAX_LEVELS];      /* exact solid angle of the texels of one face, per level */
+    float *flux0;                  /* level 0, 4 floats per texel: flux (R G B), Y Omega */
+    float *run;                    /* levels >= 1, SoA: PYR_RUN fields of nu floats (fast_pyramid.c) */
+    float *geo;                    /* levels >= 1, SoA: o (3), o - o_parent (3), geometric moment */
+    float *lev0;                   /* level 0, SoA: the shifted moments of a unit flux (9), then the
+                                      flux R G B Y of the probe (4) */
+    uint32_t *gpyr;                /* levels >= 1: SS_FAST_GNODE words per texel, from off[1] on */
+    size_t bytes;
+} ss_fast_pyramid;
+
+/* The geometry of tree t (built over a cube of face width w0). */
+ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, ss_error *err);
+void ss_fast_pyramid_free(ss_fast_pyramid *p);
+
+/* One face of stage 0 from level 0 of src (face width w0). */
+void ss_fast_pyramid_face(ss_fast_pyramid *p, const ss_cubemap *src, int face);
+
+/* The flux (R G B) of pyramid texel i, i >= off[1]. */
+void ss_fast_pyramid_flux(const ss_fast_pyramid *p, size_t i, float rgb[3]);
+
+#endif
