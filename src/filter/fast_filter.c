@@ -178,7 +178,8 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
         lv->alpha = ss_lobe_alpha(lv->roughness);
         if (lv->alpha <= 0)
             continue; /* a mirror: the pyramid's area average (copy_band) */
-        if ((st = ss_fast_table_build(lv, &tree, f->pyr.off, gnode, scale, d->threads, d->executor, d->cancel, err)) != SS_OK)
+        st = ss_fast_table_build(lv, &tree, f->pyr.off, gnode, scale, d->threads, d->executor, d->cancel, err);
+        if (st != SS_OK)
             goto fail;
         size_t n = lv->start[(size_t)lv->w * lv->w];
         f->weights += n;

@@ -111,9 +111,12 @@ AVX2 static void gather_row_avx2(const ss_fast_src *s, const ss_fast_level *lv, 
         for (uint32_t e = e0; e < e1; e++) {
             uint32_t i = lv->idx[e];
             __m256 sw = _mm256_broadcast_ss(lv->s + e);
-            a01 = _mm256_fmadd_ps(sw, load2(ss_fast_flux(s, i), ss_fast_flux(s, ss_fast_rot(pm[1], i))), a01);
-            a23 = _mm256_fmadd_ps(sw, load2(ss_fast_flux(s, ss_fast_rot(pm[2], i)), ss_fast_flux(s, ss_fast_rot(pm[3], i))), a23);
-            a45 = _mm256_fmadd_ps(sw, load2(ss_fast_flux(s, ss_fast_rot(pm[4], i)), ss_fast_flux(s, ss_fast_rot(pm[5], i))), a45);
+            const float *l[6];
+            for (int face = 0; face < 6; face++)
+                l[face] = ss_fast_flux(s, ss_fast_rot(pm[face], i));
+            a01 = _mm256_fmadd_ps(sw, load2(l[0], l[1]), a01);
+            a23 = _mm256_fmadd_ps(sw, load2(l[2], l[3]), a23);
+            a45 = _mm256_fmadd_ps(sw, load2(l[4], l[5]), a45);
         }
         float fixed[6][4];
         _mm_storeu_ps(fixed[0], _mm256_castps256_ps128(a01));

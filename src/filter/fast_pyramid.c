@@ -181,7 +181,8 @@ static inline void finish8(ss_fast_pyramid *p, size_t g, int n)
                  t[4] * e1[0] + t[5] * e1[1] + t[2] * e1[2]};
     v8f t2[3] = {t[0] * e2[0] + t[3] * e2[1] + t[4] * e2[2], t[3] * e2[0] + t[1] * e2[1] + t[5] * e2[2],
                  t[4] * e2[0] + t[5] * e2[1] + t[2] * e2[2]};
-    v8f alpha = 0.5f * (e1[0] * t1[0] + e1[1] * t1[1] + e1[2] * t1[2] - (e2[0] * t2[0] + e2[1] * t2[1] + e2[2] * t2[2]));
+    v8f q11 = e1[0] * t1[0] + e1[1] * t1[1] + e1[2] * t1[2], q22 = e2[0] * t2[0] + e2[1] * t2[1] + e2[2] * t2[2];
+    v8f alpha = 0.5f * (q11 - q22);
     v8f beta = e1[0] * t2[0] + e1[1] * t2[1] + e1[2] * t2[2];
     v8f lambda = vsqrt(alpha * alpha + beta * beta), den = 2.0f * (lambda + vabs(alpha));
     v8i pos = den > zero;

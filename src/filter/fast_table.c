@@ -158,7 +158,8 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
                     }
                     if (keep > 0) {
-                        uint32_t gi = (uint32_t)(4 * (ss_fast_pyramid_index(c->off, p, L->w, f, x, y) - (p ? c->off[1] : 0)));
+                        size_t pi = ss_fast_pyramid_index(c->off, p, L->w, f, x, y);
+                        uint32_t gi = (uint32_t)(4 * (pi - (p ? c->off[1] : 0))); /* fast_table.h */
                         double wgt = sh * keep * node_weight(c, p, f, x, y, i, gi, d);
                         if (wgt > 0) {
                             /* Level 0 is uniform inside each texel: its weight is final. */
@@ -210,9 +211,9 @@ static void row_job(void *vctx, int y)
     }
 }
 
-ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode, double scale,
-                              int threads,
-                              const ss_executor *ex, volatile const int *cancel, ss_error *err)
+ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode,
+                              double scale, int threads, const ss_executor *ex, volatile const int *cancel,
+                              ss_error *err)
 {
     table_ctx *c = calloc(1, sizeof *c);
     int w = lv->w;

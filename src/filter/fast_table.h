@@ -22,18 +22,14 @@
 
 #define SS_FAST_BLOCK 8
 
-/* A pyramid node (levels >= 1) as stage 0 merges it, SS_FAST_NODE floats: flux R G B,
- * m = E|l - c|^2, c (3), luminous flux Y Omega, T = E[(l - c)(l - c)^T] as xx yy zz xy xz yz,
- * 2 unused; c, m and T by luminous flux (fast_filter.c's pyramid). */
-#define SS_FAST_NODE 16
-
-/* The same node as the gathers read it, SS_FAST_GNODE 32-bit words (32 bytes: the gather's
- * cost follows the bytes it touches): flux R G B, c (3) as floats, then (m, a_x) and (a_y, a_z)
- * as pairs of bfloat16 (the high 16 bits of a float; 8-bit mantissa, enough for the
- * second-order terms they carry). T, to second order in the node size, is
- * (m / 2)(I - c c^T) + a a^T - (c x a)(c x a)^T: its isotropic part in the tangent plane
- * and its traceless part, which has two degrees of freedom, a tangent vector a with |a|^2 the
- * eigenvalue and a along its axis (fast_filter.c). */
+/* A pyramid node (levels >= 1) as the gathers read it, SS_FAST_GNODE 32-bit words (32 bytes:
+ * the gather's cost follows the bytes it touches): flux R G B and c (3) as floats, then
+ * (m, a_x) and (a_y, a_z) as pairs of bfloat16 (the high 16 bits of a float; an 8-bit mantissa
+ * is enough for the second-order terms they carry). c, m and T are the luminous flux's centroid
+ * E[l] / |E[l]|, E|l - c|^2 and E[(l - c)(l - c)^T]. To second order in the node size T is
+ * (m / 2)(I - c c^T) + a a^T - (c x a)(c x a)^T: its isotropic part in the tangent plane and
+ * its traceless part, which has two degrees of freedom: a tangent vector a, |a|^2 the eigenvalue
+ * and a along its axis (fast_pyramid.c). */
 #define SS_FAST_GNODE 8
 
 static inline uint32_t ss_bf16(float v)
@@ -100,11 +96,12 @@ static inline uint32_t ss_fast_pyramid_index(const size_t *off, int p, int w, in
 }
 
 /* Builds lv's table (lv->w, lv->alpha set) over the geometry of tree t, whose level offsets
- * are off; gnode: the gather records of a constant source's pyramid, for the normalisation. scale multiplies the cut's tolerances (1 = the measured default). Jobs go through
- * ex / threads; a nonzero *cancel stops the build with SS_ERR_INTERRUPTED. */
-ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode, double scale,
-                              int threads,
-                              const ss_executor *ex, volatile const int *cancel, ss_error *err);
+ * are off; gnode: the gather records of a constant source's pyramid, for the normalisation.
+ * scale multiplies the cut's tolerances (1 = the measured default). Jobs go through ex /
+ * threads; a nonzero *cancel stops the build with SS_ERR_INTERRUPTED. */
+ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode,
+                              double scale, int threads, const ss_executor *ex, volatile const int *cancel,
+                              ss_error *err);
 void ss_fast_table_free(ss_fast_level *lv);
 
 #endif
