@@ -1,9 +1,10 @@
 /* The run-time gather of the fast filter (fastfilter.h): one row of one output level, all six
- * faces, from the in-context pyramid through a level's table (fast_table.h). Two builds of the
- * same sums: a portable one (GCC / clang vector extensions, SSE2 on x86-64) and an x86-64 AVX2 +
- * FMA one, picked once per context. Each is deterministic (a fixed summation order per table),
- * so the output does not depend on threads or slicing; the two differ by float rounding (FMA,
- * lane order), about 1e-7 relative. Internal header. */
+ * faces, from the in-context pyramid through a level's table (fast_table.h). Three builds of the
+ * same sums: a portable one (GCC / clang vector extensions, SSE2 on x86-64), an x86-64 AVX2 +
+ * FMA one and an AVX-512 one (fast_gather_x86.h), picked once per context. Each is
+ * deterministic (a fixed summation order per table), so the output does not depend on threads
+ * or slicing; they differ by float rounding (FMA, lane order), about 1e-6 relative. Internal
+ * header. */
 #ifndef SS_FILTER_FAST_GATHER_H
 #define SS_FILTER_FAST_GATHER_H
 
@@ -33,6 +34,20 @@ static inline const float *ss_fast_flux(const ss_fast_src *s, uint32_t i)
 static inline const uint32_t *ss_fast_node(const ss_fast_src *s, uint32_t i)
 {
     return (const uint32_t *)(const void *)((const char *)s->pyr + (size_t)i * 8);
+}
+
+/* Output face f's texel (x, y) from face 0's (x, y), d0 = its direction: a signed permutation of
+ * d0 (fast_filter.c's rotation M_f). */
+static inline void ss_fast_face_dir(int face, const float d0[3], float d[3])
+{
+    switch (face) {
+    case 0: d[0] = d0[0], d[1] = d0[1], d[2] = d0[2]; break;
+    case 1: d[0] = -d0[0], d[1] = d0[1], d[2] = -d0[2]; break;
+    case 2: d[0] = -d0[2], d[1] = d0[0], d[2] = -d0[1]; break;
+    case 3: d[0] = -d0[2], d[1] = -d0[0], d[2] = d0[1]; break;
+    case 4: d[0] = -d0[2], d[1] = d0[1], d[2] = d0[0]; break;
+    default: d[0] = d0[2], d[1] = d0[1], d[2] = -d0[0]; break;
+    }
 }
 
 /* Row y of level lv for every face: out[f] is face f's level memory (RGBA float). */
