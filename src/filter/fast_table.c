@@ -34,13 +34,12 @@
 #define EPS 2.0
 #define SHARE 0.5
 /* Horizon nodes: the absolute variation over the node, Omega 2 rho max |W'|, at most HORIZON
- * times Int W; their integral by HORIZON_CELLS^2 cells of 2 x 2 Gauss points (8 x 8 cells: the
- * same error, twice the set-up). Measured (128,
+ * times Int W; their integral by HORIZON_CELLS^2 cells of 2 x 2 Gauss points. Measured (128,
  * four maps, worst rel_l1; a 256 cube's 16-wide r = 1 level of the filament mapping): 1e-5:
  * 0.13 %, 6.3 ms; 1e-4: 0.17 %, 3.9 ms; 1e-3: 0.37 %; without horizon nodes 11.3 ms (that
  * level's cut went down to level 0 all along the horizon). */
 #define HORIZON 1e-4
-#define HORIZON_CELLS 4
+#define HORIZON_CELLS 8
 #define SUBTEXEL_Q 16.0
 #define SUBTEXEL_MAX 32
 
