@@ -27,16 +27,11 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
                          float *o)
 {
     const float k1 = lv->k1;
-    uint32_t e = lv->start[t], em = lv->mid[t], e1 = lv->split[t], e2 = lv->start[t + 1];
+    uint32_t e = lv->start[t], e1 = lv->split[t], e2 = lv->start[t + 1];
     v4f acc = {0, 0, 0, 0};
-    for (; e < em; e++) {
+    for (; e < e1; e++) {
         v4f L;
         memcpy(&L, ss_fast_flux(s, ss_fast_rot(s->perm0[face], lv->idx[e])), sizeof L);
-        acc += lv->s[e] * L;
-    }
-    for (; e < e1; e++) { /* horizon nodes: the record's flux (lane 3 is unused) */
-        v4f L;
-        memcpy(&L, ss_fast_node(s, ss_fast_rot(s->permu[face], lv->idx[e])), sizeof L);
         acc += lv->s[e] * L;
     }
     for (; e < e2; e += 8) {

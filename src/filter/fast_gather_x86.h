@@ -196,18 +196,14 @@ AVX2 static void gather_row_avx2(const ss_fast_src *s, const ss_fast_level *lv, 
     const uint32_t *const *pm = s->perm0;
     for (int x = 0; x < w; x++) {
         size_t t = (size_t)y * w + x;
-        uint32_t e0 = lv->start[t], em = lv->mid[t], e1 = lv->split[t], e2 = lv->start[t + 1];
+        uint32_t e0 = lv->start[t], e1 = lv->split[t], e2 = lv->start[t + 1];
         __m256 a01 = _mm256_setzero_ps(), a23 = a01, a45 = a01;
         for (uint32_t e = e0; e < e1; e++) {
             uint32_t i = lv->idx[e];
             __m256 sw = _mm256_broadcast_ss(lv->s + e);
             const float *l[6];
-            if (e < em) /* level-0 texels */
-                for (int face = 0; face < 6; face++)
-                    l[face] = ss_fast_flux(s, ss_fast_rot(pm[face], i));
-            else /* horizon nodes: the record's flux (lane 3 is unused) */
-                for (int face = 0; face < 6; face++)
-                    l[face] = (const float *)(const void *)ss_fast_node(s, ss_fast_rot(s->permu[face], i));
+            for (int face = 0; face < 6; face++)
+                l[face] = ss_fast_flux(s, ss_fast_rot(pm[face], i));
             a01 = _mm256_fmadd_ps(sw, load2(l[0], l[1]), a01);
             a23 = _mm256_fmadd_ps(sw, load2(l[2], l[3]), a23);
             a45 = _mm256_fmadd_ps(sw, load2(l[4], l[5]), a45);

@@ -33,13 +33,6 @@
 #define KAPPA 0.05
 #define EPS 2.0
 #define SHARE 0.5
-/* Horizon nodes: the absolute variation over the node, Omega 2 rho max |W'|, at most HORIZON
- * times Int W; their integral by HORIZON_CELLS^2 cells of 2 x 2 Gauss points. Measured (128,
- * four maps, worst rel_l1; a 256 cube's 16-wide r = 1 level of the filament mapping): 1e-5:
- * 0.13 %, 6.3 ms; 1e-4: 0.17 %, 3.9 ms; 1e-3: 0.37 %; without horizon nodes 11.3 ms (that
- * level's cut went down to level 0 all along the horizon). */
-#define HORIZON 1e-4
-#define HORIZON_CELLS 8
 #define SUBTEXEL_Q 16.0
 #define SUBTEXEL_MAX 32
 
@@ -83,12 +76,11 @@ typedef struct table_ctx {
     const uint32_t *gnode; /* a constant source's pyramid, gather records (fast_table.h) */
     ss_kernel k;
     ss_variation var;
-    double eps, floor_w, w0, share_tol, horizon_tol;
+    double eps, floor_w, w0, share_tol;
     int w;
     entries *rows;    /* one per row of face 0 */
     uint32_t *count;  /* entries per texel */
-    uint32_t *nfixed; /* fixed level-0 entries per texel */
-    uint32_t *nhorizon; /* fixed horizon entries per texel */
+    uint32_t *nfixed; /* fixed entries per texel */
     float *inv_den;
     volatile const int *cancel;
 } table_ctx;
@@ -153,7 +145,6 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                     if (lo >= HALF_PI)
                         continue;
                     double keep = 1.0;
-                    int horizon = p > 0 && hi > HALF_PI && c->horizon_tol > 0;
                     if (p > 0) {
                         double v = 2.0 * rho;
                         double r1 = v * ss_variation_max(c->var.grel, lo, hi) / c->eps;
@@ -164,25 +155,15 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         double r3 = ss_kernel_at_angle(&c->k, lo > 0 ? lo : 0) * L->om[i] * rv * rv / c->share_tol;
                         double r = r1 < r2 ? r1 : r2;
                         r = r < r3 ? r : r3;
-                        if (horizon) {
-                            /* Across the horizon W has a kink (n.l ends) that no moment term
-                             * follows, so such a node gets the exact integral of W over it, as
-                             * for a uniform radiance: its error is its absolute variation. */
-                            double r5 = L->om[i] * v * ss_variation_max(c->var.gabs, lo, hi) / c->horizon_tol;
-                            r = r < r5 ? r : r5;
-                        }
                         keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
                     }
                     if (keep > 0) {
                         size_t pi = ss_fast_pyramid_index(c->off, p, L->w, f, x, y);
                         uint32_t gi = (uint32_t)(4 * (pi - (p ? c->off[1] : 0))); /* fast_table.h */
-                        double wn = horizon ? ss_texel_integral(&c->k, f, x, y, L->w, HORIZON_CELLS, L->om[i], d)
-                                            : node_weight(c, p, f, x, y, i, gi, d);
-                        double wgt = sh * keep * wn;
+                        double wgt = sh * keep * node_weight(c, p, f, x, y, i, gi, d);
                         if (wgt > 0) {
-                            /* Level 0 is uniform inside each texel, and a horizon node is taken
-                             * as uniform: their weights are final. */
-                            push(out, gi, p == 0 || horizon ? wgt / L->om[i] : sh * keep, p == 0 ? 1 : horizon ? 2 : 0);
+                            /* Level 0 is uniform inside each texel: its weight is final. */
+                            push(out, gi, p == 0 ? wgt / L->om[i] : sh * keep, p == 0);
                             den += wgt;
                         }
                         if (keep >= 1.0)
@@ -220,13 +201,12 @@ static void row_job(void *vctx, int y)
         double den = cut(c, d, e);
         if (e->fail)
             return;
-        size_t nf = 0, nh = 0;
+        size_t nf = 0;
         for (size_t j = n0; j < e->n; j++)
-            nf += e->fixed[j] == 1, nh += e->fixed[j] == 2;
+            nf += e->fixed[j];
         size_t t = (size_t)y * c->w + x;
         c->count[t] = (uint32_t)(e->n - n0);
         c->nfixed[t] = (uint32_t)nf;
-        c->nhorizon[t] = (uint32_t)nh;
         c->inv_den[t] = den > 0 ? (float)(1.0 / den) : 0.0f;
     }
 }
@@ -250,18 +230,15 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
     ss_variation_build(&c->var, &c->k, 0);
     c->floor_w = KAPPA * c->var.mean;
     c->w0 = ss_kernel_eval(&c->k, 0.0);
-    c->horizon_tol = HORIZON * scale * 2.0 * M_PI * c->var.mean;
     c->share_tol = SHARE * scale * 2.0 * M_PI * c->var.mean;
     c->rows = calloc((size_t)w, sizeof *c->rows);
     c->count = calloc(tex, sizeof *c->count);
     c->nfixed = calloc(tex, sizeof *c->nfixed);
-    c->nhorizon = calloc(tex, sizeof *c->nhorizon);
-    lv->mid = malloc(tex * sizeof *lv->mid);
     lv->inv_den = c->inv_den = malloc(tex * sizeof *lv->inv_den);
     lv->start = malloc((tex + 1) * sizeof *lv->start);
     lv->split = malloc(tex * sizeof *lv->split);
     ss_status st = SS_OK;
-    if (!c->rows || !c->count || !c->nfixed || !c->nhorizon || !lv->inv_den || !lv->start || !lv->split || !lv->mid) {
+    if (!c->rows || !c->count || !c->nfixed || !lv->inv_den || !lv->start || !lv->split) {
         st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the table of a %d level", w);
         goto done;
     }
@@ -278,7 +255,7 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
             goto done;
         }
     for (size_t i = 0; i < tex; i++)
-        total += c->count[i] + kernel_pad(c->count[i] - c->nfixed[i] - c->nhorizon[i]);
+        total += c->count[i] + kernel_pad(c->count[i] - c->nfixed[i]);
     if (total > UINT32_MAX) {
         st = ss_error_set(err, SS_ERR_LIMIT, "fast filter: the %d level needs more than 2^32 weights", w);
         goto done;
@@ -295,17 +272,16 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
         size_t j = 0;
         for (int x = 0; x < w; x++, t0++) {
             lv->start[t0] = (uint32_t)pos;
-            lv->mid[t0] = (uint32_t)(pos + c->nfixed[t0]);
-            lv->split[t0] = (uint32_t)(pos + c->nfixed[t0] + c->nhorizon[t0]);
-            size_t fpos = pos, hpos = lv->mid[t0], kpos = lv->split[t0];
+            lv->split[t0] = (uint32_t)(pos + c->nfixed[t0]);
+            size_t fpos = pos, kpos = pos + c->nfixed[t0];
             for (size_t k = 0; k < c->count[t0]; k++, j++) {
-                size_t dst = e->fixed[j] == 1 ? fpos++ : e->fixed[j] == 2 ? hpos++ : kpos++;
+                size_t dst = e->fixed[j] ? fpos++ : kpos++;
                 lv->idx[dst] = e->idx[j];
                 lv->s[dst] = e->s[j];
             }
             pos += c->count[t0];
             /* Zero weights on a copy of the last node (finite, so 0 W L = 0). */
-            for (size_t k = kernel_pad(c->count[t0] - c->nfixed[t0] - c->nhorizon[t0]); k > 0; k--, pos++) {
+            for (size_t k = kernel_pad(c->count[t0] - c->nfixed[t0]); k > 0; k--, pos++) {
                 lv->idx[pos] = lv->idx[pos - 1];
                 lv->s[pos] = 0.0f;
             }
@@ -322,7 +298,6 @@ done:
     free(c->rows);
     free(c->count);
     free(c->nfixed);
-    free(c->nhorizon);
     free(c);
     if (st != SS_OK)
         ss_fast_table_free(lv);
@@ -333,10 +308,9 @@ void ss_fast_table_free(ss_fast_level *lv)
 {
     free(lv->start);
     free(lv->split);
-    free(lv->mid);
     free(lv->idx);
     free(lv->s);
     free(lv->inv_den);
-    lv->start = lv->split = lv->mid = lv->idx = NULL;
+    lv->start = lv->split = lv->idx = NULL;
     lv->s = lv->inv_den = NULL;
 }

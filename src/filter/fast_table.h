@@ -79,7 +79,6 @@ typedef struct ss_fast_level {
     double roughness, alpha;
     float k1;        /* GGX karis: W = c / (1 + k1 e)^2 (texel_sum.h) */
     uint32_t *start; /* w * w + 1 offsets; texel (x, y) of face 0 at y * w + x */
-    uint32_t *mid;   /* w * w: first horizon entry of each texel */
     uint32_t *split; /* w * w: first kernel entry of each texel */
     uint32_t *idx;   /* table index: 4 k for level-0 texel k (the pyramid index) in fixed
                         entries, 4 g for node off[1] + g in kernel entries. 4 x the index is the
