@@ -52,14 +52,13 @@ static void merge_moments(int n, const double *w, const double (*u)[3], const do
     *mout = 2.0 * one_minus_e;
 }
 
-/* Level 0: the solid-angle centroid and second moment of texel (x, y) of face f by 4 x 4
- * Gauss-Legendre points in (s, t) with the Jacobian (1 + s^2 + t^2)^(-3/2). */
-static void texel_moments(int f, int x, int y, int w, double o[3], double *m)
+/* The 4 x 4 Gauss-Legendre points of texel (x, y) of face f in (s, t): unit directions and
+ * weights with the Jacobian (1 + s^2 + t^2)^(-3/2). */
+static void texel_gauss16(int f, int x, int y, int w, double wts[16], double dirs[16][3])
 {
     static const double gx[4] = {0.5 - 0.43056815579702629, 0.5 - 0.16999052179242813, 0.5 + 0.16999052179242813,
                                  0.5 + 0.43056815579702629};
     static const double gw[4] = {0.17392742256872693, 0.32607257743127307, 0.32607257743127307, 0.17392742256872693};
-    double wts[16], dirs[16][3], ms[16] = {0};
     int k = 0;
     for (int j = 0; j < 4; j++)
         for (int i = 0; i < 4; i++, k++) {
@@ -70,6 +69,13 @@ static void texel_moments(int f, int x, int y, int w, double o[3], double *m)
             for (int c = 0; c < 3; c++)
                 dirs[k][c] = v[c] * inv;
         }
+}
+
+/* Level 0: the solid-angle centroid and second moment of texel (x, y) of face f. */
+static void texel_moments(int f, int x, int y, int w, double o[3], double *m)
+{
+    double wts[16], dirs[16][3], ms[16] = {0};
+    texel_gauss16(f, x, y, w, wts, dirs);
     float fb[3];
     ss_texel_dir(f, x, y, w, fb);
     merge_moments(16, wts, (const double(*)[3])dirs, ms, o, m, fb);
@@ -77,20 +83,14 @@ static void texel_moments(int f, int x, int y, int w, double o[3], double *m)
 
 void ss_texel_second_moment(int f, int x, int y, int w, const double o[3], double t[6])
 {
-    static const double gx[4] = {0.5 - 0.43056815579702629, 0.5 - 0.16999052179242813, 0.5 + 0.16999052179242813,
-                                 0.5 + 0.43056815579702629};
-    static const double gw[4] = {0.17392742256872693, 0.32607257743127307, 0.32607257743127307, 0.17392742256872693};
-    double sw = 0, acc[6] = {0, 0, 0, 0, 0, 0};
-    for (int j = 0; j < 4; j++)
-        for (int i = 0; i < 4; i++) {
-            double s = 2.0 * (x + gx[i]) / w - 1.0, u = 2.0 * (y + gx[j]) / w - 1.0, v[3];
-            ss_face_st_to_dir(f, s, u, v);
-            double inv = 1.0 / sqrt(1.0 + s * s + u * u), wt = gw[i] * gw[j] * inv * inv * inv;
-            double r[3] = {v[0] * inv - o[0], v[1] * inv - o[1], v[2] * inv - o[2]};
-            acc[0] += wt * r[0] * r[0], acc[1] += wt * r[1] * r[1], acc[2] += wt * r[2] * r[2];
-            acc[3] += wt * r[0] * r[1], acc[4] += wt * r[0] * r[2], acc[5] += wt * r[1] * r[2];
-            sw += wt;
-        }
+    double wts[16], dirs[16][3], sw = 0, acc[6] = {0, 0, 0, 0, 0, 0};
+    texel_gauss16(f, x, y, w, wts, dirs);
+    for (int k = 0; k < 16; k++) {
+        double r[3] = {dirs[k][0] - o[0], dirs[k][1] - o[1], dirs[k][2] - o[2]}, wt = wts[k];
+        acc[0] += wt * r[0] * r[0], acc[1] += wt * r[1] * r[1], acc[2] += wt * r[2] * r[2];
+        acc[3] += wt * r[0] * r[1], acc[4] += wt * r[0] * r[2], acc[5] += wt * r[1] * r[2];
+        sw += wt;
+    }
     for (int c = 0; c < 6; c++)
         t[c] = acc[c] / sw;
 }
