@@ -46,18 +46,24 @@ static const int basis[6][3][3] = {
 };
 
 /* The rotation M_f = B_f B_0^T (B: the basis as columns) takes face 0's texel (x, y) to face f's
- * texel (x, y); a signed permutation, so it maps pyramid texels onto pyramid texels exactly.
- * Entries are table indices (fast_table.h): level 0 in [0, off[1]), the rest from off[1] on. */
-static ss_status build_perm(ss_fast_filter *f, int face, ss_error *err)
+ * texel (x, y); a signed permutation. */
+static void face_rotation(int face, signed char m[3][3])
 {
-    int m[3][3];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
             int s = 0;
             for (int k = 0; k < 3; k++)
                 s += basis[face][k][r] * basis[0][k][c];
-            m[r][c] = s;
+            m[r][c] = (signed char)s;
         }
+}
+
+/* M_f maps pyramid texels onto pyramid texels exactly. Entries are table indices
+ * (fast_table.h): level 0 in [0, off[1]), the rest from off[1] on. */
+static ss_status build_perm(ss_fast_filter *f, int face, ss_error *err)
+{
+    signed char m[3][3];
+    face_rotation(face, m);
 
     uint32_t *p = malloc(f->pyr.off[f->plevels] * sizeof *p);
     if (!p)
@@ -188,9 +194,12 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
     f->lv[0].roughness = ss_level_roughness(d->mapping, 0, f->levels);
     if ((st = build_jobs(f, err)) != SS_OK)
         goto fail;
-    f->src = (ss_fast_src){f->pyr.flux0, f->pyr.gpyr, {NULL}, {NULL}};
-    for (int face = 1; face < 6; face++)
-        f->src.perm0[face] = f->perm[face], f->src.permu[face] = f->perm[face] + f->pyr.off[1];
+    f->src = (ss_fast_src){f->pyr.flux0, f->pyr.gpyr, {NULL}, {NULL}, {{{0}}}};
+    for (int face = 0; face < 6; face++) {
+        face_rotation(face, f->src.rot[face]);
+        if (face > 0)
+            f->src.perm0[face] = f->perm[face], f->src.permu[face] = f->perm[face] + f->pyr.off[1];
+    }
     f->gather = d->portable ? NULL : ss_fast_gather_avx512();
     if (!f->gather && !d->portable)
         f->gather = ss_fast_gather_avx2();

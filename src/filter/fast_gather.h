@@ -20,6 +20,7 @@ typedef struct ss_fast_src {
     /* Table index of a face-0 node -> table index of its rotation for face f (fast_table.h),
      * level 0 and levels >= 1; NULL for face 0. Index bytes into these: see the gathers. */
     const uint32_t *perm0[6], *permu[6];
+    signed char rot[6][3][3]; /* M_f (fast_filter.c): face 0's texel (x, y) to face f's */
 } ss_fast_src;
 
 /* Table index i (fast_table.h) -> its rotation, its level-0 flux, its gather record. */
@@ -36,18 +37,12 @@ static inline const uint32_t *ss_fast_node(const ss_fast_src *s, uint32_t i)
     return (const uint32_t *)(const void *)((const char *)s->pyr + (size_t)i * 8);
 }
 
-/* Output face f's texel (x, y) from face 0's (x, y), d0 = its direction: a signed permutation of
- * d0 (fast_filter.c's rotation M_f). */
-static inline void ss_fast_face_dir(int face, const float d0[3], float d[3])
+/* Output face f's texel (x, y) from face 0's (x, y), d0 = its direction: d = M_f d0. */
+static inline void ss_fast_face_dir(const ss_fast_src *s, int face, const float d0[3], float d[3])
 {
-    switch (face) {
-    case 0: d[0] = d0[0], d[1] = d0[1], d[2] = d0[2]; break;
-    case 1: d[0] = -d0[0], d[1] = d0[1], d[2] = -d0[2]; break;
-    case 2: d[0] = -d0[2], d[1] = d0[0], d[2] = -d0[1]; break;
-    case 3: d[0] = -d0[2], d[1] = -d0[0], d[2] = d0[1]; break;
-    case 4: d[0] = -d0[2], d[1] = d0[1], d[2] = d0[0]; break;
-    default: d[0] = d0[2], d[1] = d0[1], d[2] = -d0[0]; break;
-    }
+    const signed char(*m)[3] = s->rot[face];
+    for (int a = 0; a < 3; a++)
+        d[a] = m[a][0] * d0[0] + m[a][1] * d0[1] + m[a][2] * d0[2];
 }
 
 /* Row y of level lv for every face: out[f] is face f's level memory (RGBA float). */

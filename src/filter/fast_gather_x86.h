@@ -219,7 +219,7 @@ AVX2 static void gather_row_avx2(const ss_fast_src *s, const ss_fast_level *lv, 
         ss_texel_dir(0, x, y, w, d0);
         for (int face = 0; face < 6; face++) {
             float d[3], k[3] = {0, 0, 0};
-            ss_fast_face_dir(face, d0, d);
+            ss_fast_face_dir(s, face, d0, d);
             if (e2 > e1) {
                 if (face == 0)
                     kernel_run(s, lv, e1, e2, NULL, d, k);
