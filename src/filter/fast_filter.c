@@ -20,8 +20,8 @@ struct ss_fast_filter {
     ss_fast_filter_desc d;
     int levels, plevels, src_shift; /* output levels; pyramid levels; source = size << src_shift */
     ss_fast_pyramid pyr;            /* stage 0's pyramid; pyr.off: texel offsets per level */
-    uint32_t *perm[6];              /* pyramid texel of face-0 output -> its table index for output
-                                       face f (NULL for 0) */
+    uint32_t *perm;                 /* pyramid texel k of a face-0 cut -> its table index for output
+                                       face f at perm[8 k + f] (ss_fast_src) */
     ss_fast_level lv[SS_MAX_LEVELS];
     ss_fast_src src;                /* the above, for the gather */
     ss_fast_gather_fn gather;
@@ -60,14 +60,11 @@ static void face_rotation(int face, signed char m[3][3])
 
 /* M_f maps pyramid texels onto pyramid texels exactly. Entries are table indices
  * (fast_table.h): level 0 in [0, off[1]), the rest from off[1] on. */
-static ss_status build_perm(ss_fast_filter *f, int face, ss_error *err)
+static void build_perm(ss_fast_filter *f, int face)
 {
     signed char m[3][3];
     face_rotation(face, m);
-
-    uint32_t *p = malloc(f->pyr.off[f->plevels] * sizeof *p);
-    if (!p)
-        return ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the face rotations");
+    uint32_t *p = f->perm;
     for (int lvl = 0; lvl < f->plevels; lvl++) {
         int w = ss_level_size(f->d.source_size, lvl);
         for (int g = 0; g < 6; g++)
@@ -85,11 +82,9 @@ static ss_status build_perm(ss_fast_filter *f, int face, ss_error *err)
                     xi = xi < 0 ? 0 : xi >= w ? w - 1 : xi;
                     yi = yi < 0 ? 0 : yi >= w ? w - 1 : yi;
                     size_t to = ss_fast_pyramid_index(f->pyr.off, lvl, w, h, xi, yi) - (lvl ? f->pyr.off[1] : 0);
-                    p[ss_fast_pyramid_index(f->pyr.off, lvl, w, g, x, y)] = (uint32_t)(4 * to);
+                    p[(size_t)8 * ss_fast_pyramid_index(f->pyr.off, lvl, w, g, x, y) + face] = (uint32_t)(4 * to);
                 }
     }
-    f->perm[face] = p;
-    return SS_OK;
 }
 
 static ss_status build_jobs(ss_fast_filter *f, ss_error *err)
@@ -171,11 +166,16 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
         goto fail;
     }
     memcpy(gnode, f->pyr.gpyr, upper * SS_FAST_GNODE * sizeof(uint32_t));
-    for (int face = 1; face < 6; face++) {
-        if ((st = build_perm(f, face, err)) != SS_OK)
-            goto fail;
-        f->bytes += f->pyr.off[f->plevels] * sizeof(uint32_t);
+    size_t nodes = f->pyr.off[f->plevels];
+    if (!(f->perm = aligned_alloc(64, (nodes * 8 * sizeof(uint32_t) + 63) / 64 * 64))) {
+        st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the face rotations");
+        goto fail;
     }
+    for (size_t k = 0; k < nodes; k++)
+        f->perm[8 * k + 6] = f->perm[8 * k + 7] = 0;
+    for (int face = 0; face < 6; face++)
+        build_perm(f, face);
+    f->bytes += nodes * 8 * sizeof(uint32_t);
     double scale = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
     for (int l = 1; l < f->levels; l++) {
         ss_fast_level *lv = &f->lv[l];
@@ -194,12 +194,9 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
     f->lv[0].roughness = ss_level_roughness(d->mapping, 0, f->levels);
     if ((st = build_jobs(f, err)) != SS_OK)
         goto fail;
-    f->src = (ss_fast_src){f->pyr.flux0, f->pyr.gpyr, {NULL}, {NULL}, {{{0}}}};
-    for (int face = 0; face < 6; face++) {
+    f->src = (ss_fast_src){f->pyr.flux0, f->pyr.gpyr, f->perm, f->perm + 8 * f->pyr.off[1], {{{0}}}};
+    for (int face = 0; face < 6; face++)
         face_rotation(face, f->src.rot[face]);
-        if (face > 0)
-            f->src.perm0[face] = f->perm[face], f->src.permu[face] = f->perm[face] + f->pyr.off[1];
-    }
     f->gather = d->portable ? NULL : ss_fast_gather_avx512();
     if (!f->gather && !d->portable)
         f->gather = ss_fast_gather_avx2();
@@ -227,8 +224,7 @@ void ss_fast_filter_destroy(ss_fast_filter *f)
     for (int l = 0; l < SS_MAX_LEVELS; l++)
         ss_fast_table_free(&f->lv[l]);
     ss_fast_pyramid_free(&f->pyr);
-    for (int i = 0; i < 6; i++)
-        free(f->perm[i]);
+    free(f->perm);
     free(f->jobs);
     free(f);
 }

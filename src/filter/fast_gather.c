@@ -31,14 +31,14 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
     v4f acc = {0, 0, 0, 0};
     for (; e < e1; e++) {
         v4f L;
-        memcpy(&L, ss_fast_flux(s, ss_fast_rot(s->perm0[face], lv->idx[e])), sizeof L);
+        memcpy(&L, ss_fast_flux(s, ss_fast_rot(s->perm0 + face, lv->idx[e])), sizeof L);
         acc += lv->s[e] * L;
     }
     for (; e < e2; e += 8) {
         float fl[8][4];
         v8f m, sw, e8, q;
         for (int i = 0; i < 8; i++) {
-            const uint32_t *n = ss_fast_node(s, ss_fast_rot(s->permu[face], lv->idx[e + i]));
+            const uint32_t *n = ss_fast_node(s, ss_fast_rot(s->permu + face, lv->idx[e + i]));
             float v[6];
             memcpy(v, n, sizeof v);
             float rx = d[0] - v[3], ry = d[1] - v[4], rz = d[2] - v[5];

@@ -17,16 +17,19 @@ typedef struct ss_fast_src {
     const float *flux0;      /* pyramid level 0: 4 floats per texel, flux (R G B), Y Omega */
     const uint32_t *pyr;     /* levels >= 1: SS_FAST_GNODE words per texel (fast_table.h), from
                                 pyramid index off1 on */
-    /* Table index of a face-0 node -> table index of its rotation for face f (fast_table.h),
-     * level 0 and levels >= 1; NULL for face 0. Index bytes into these: see the gathers. */
-    const uint32_t *perm0[6], *permu[6];
+    /* Table index of a face-0 node (fast_table.h) -> the table indices of its rotations for the
+     * six faces: 8 words per node (6 used), so one cache line serves all the faces of an entry
+     * (separate tables per face measured 4-5 % slower), and byte offset 8 i addresses node i's
+     * words. perm0: level 0; permu: levels >= 1. */
+    const uint32_t *perm0, *permu;
     signed char rot[6][3][3]; /* M_f (fast_filter.c): face 0's texel (x, y) to face f's */
 } ss_fast_src;
 
-/* Table index i (fast_table.h) -> its rotation, its level-0 flux, its gather record. */
+/* Table index i (fast_table.h) -> its rotation for one face (perm: perm0 or permu + face; NULL:
+ * face 0, the identity), its level-0 flux, its gather record. */
 static inline uint32_t ss_fast_rot(const uint32_t *perm, uint32_t i)
 {
-    return perm ? *(const uint32_t *)(const void *)((const char *)perm + i) : i;
+    return perm ? *(const uint32_t *)(const void *)((const char *)perm + (size_t)i * 8) : i;
 }
 static inline const float *ss_fast_flux(const ss_fast_src *s, uint32_t i)
 {
