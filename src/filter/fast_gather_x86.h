@@ -104,12 +104,10 @@ AVX2 static inline void block8(const ss_fast_src *s, const ss_fast_level *lv, ui
 #ifdef SS_GATHER_512
 /* The same on 16 lanes (zmm): 4 records per register, one per 128-bit lane, transposed within
  * the lanes; half the arithmetic and shuffles per entry of block8. */
-AVX2 static inline __m512 load4(const float *p0, const float *p1, const float *p2, const float *p3)
+AVX2 static inline __m512 load2r(const float *p0, const float *p1) /* two whole records */
 {
-    __m512 v = _mm512_castps128_ps512(_mm_loadu_ps(p0));
-    v = _mm512_insertf32x4(v, _mm_loadu_ps(p1), 1);
-    v = _mm512_insertf32x4(v, _mm_loadu_ps(p2), 2);
-    return _mm512_insertf32x4(v, _mm_loadu_ps(p3), 3);
+    __m512d v = _mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(p0)));
+    return _mm512_castpd_ps(_mm512_insertf64x4(v, _mm256_castps_pd(_mm256_loadu_ps(p1)), 1));
 }
 
 AVX2 static inline void transpose4x(__m512 a0, __m512 a1, __m512 a2, __m512 a3, __m512 *c0, __m512 *c1, __m512 *c2,
@@ -129,9 +127,10 @@ AVX2 static inline void block16(const ss_fast_src *s, const ss_fast_level *lv, u
     const __m512 quarter = _mm512_set1_ps(0.25f), half = _mm512_set1_ps(0.5f), one = _mm512_set1_ps(1.0f);
     const __m512 zero = _mm512_setzero_ps();
     const __m512i hi16 = _mm512_set1_epi32((int)0xFFFF0000u);
-    /* Four records at a time, both halves from the same four addresses: with all sixteen
-     * addresses live at once, gcc 12 spilled them and recomputed the indices, and the block ran
-     * 20 % slower. */
+    /* Four records at a time: with all sixteen addresses live at once, gcc 12 spilled them and
+     * recomputed the indices (the block ran 20 % slower). Whole 32-byte records are read and
+     * their halves regrouped by one shuffle per register: half the loads of reading each
+     * 16-byte half into its 128-bit lane (6 % on level 1 of a 128 cube). */
     const uint32_t *ix = lv->idx + e;
     __m512 lo[4], hi[4];
     for (int j = 0; j < 4; j++) {
@@ -139,8 +138,9 @@ AVX2 static inline void block16(const ss_fast_src *s, const ss_fast_level *lv, u
         const float *p1 = (const float *)(const void *)ss_fast_node(s, ss_fast_rot(perm, ix[4 + j]));
         const float *p2 = (const float *)(const void *)ss_fast_node(s, ss_fast_rot(perm, ix[8 + j]));
         const float *p3 = (const float *)(const void *)ss_fast_node(s, ss_fast_rot(perm, ix[12 + j]));
-        lo[j] = load4(p0, p1, p2, p3);
-        hi[j] = load4(p0 + 4, p1 + 4, p2 + 4, p3 + 4);
+        __m512 v01 = load2r(p0, p1), v23 = load2r(p2, p3);
+        lo[j] = _mm512_shuffle_f32x4(v01, v23, _MM_SHUFFLE(2, 0, 2, 0)); /* p0..p3's first halves */
+        hi[j] = _mm512_shuffle_f32x4(v01, v23, _MM_SHUFFLE(3, 1, 3, 1));
     }
     __m512 r, g, b, cx, cy, cz, w6, w7;
     transpose4x(lo[0], lo[1], lo[2], lo[3], &r, &g, &b, &cx);
