@@ -44,7 +44,7 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
             float rx = d[0] - v[3], ry = d[1] - v[4], rz = d[2] - v[5];
             float a0 = ss_bf16_lo(n[6]), a1 = ss_bf16_hi(n[7]), a2 = ss_bf16_lo(n[7]);
             float g0 = v[4] * a2 - v[5] * a1, g1 = v[5] * a0 - v[3] * a2, g2 = v[3] * a1 - v[4] * a0;
-            float da = d[0] * a0 + d[1] * a1 + d[2] * a2, dg = d[0] * g0 + d[1] * g1 + d[2] * g2;
+            float da = rx * a0 + ry * a1 + rz * a2, dg = rx * g0 + ry * g1 + rz * g2;
             m[i] = ss_bf16_hi(n[6]);
             e8[i] = rx * rx + ry * ry + rz * rz;
             q[i] = 0.5f * m[i] * e8[i] * (1.0f - 0.25f * e8[i]) + da * da - dg * dg;

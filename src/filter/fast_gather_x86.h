@@ -38,7 +38,9 @@ AVX2 static inline void transpose4(__m256 a0, __m256 a1, __m256 a2, __m256 a3, _
 
 /* ss_fast_node_weight (fast_table.h) on 8 lanes, given q = r^T T r, in powers of iu = 1 / (1 + k1 e):
  * W + m c W_e + 2 q W_ee = iu^2 (A + iu (B + iu C)), A = c (1 - m/2), B = 4 k1 q - 2 k1 m c^2,
- * C = 12 k1^2 c q. */
+ * C = 12 k1^2 c q. The callers form q as (m/2 - |a|^2) e (1 - e/4) + 2 (r.a)^2: c x a and the
+ * tangent part of a span the tangent plane with equal lengths, so (r.(c x a))^2 = |a|^2 |r_t|^2
+ * - (r.a)^2, to within the bfloat16 rounding of a (six operations fewer per block). */
 AVX2 static inline __m256 ggx_node_weight8(__m256 k1, __m256 e, __m256 m, __m256 q)
 {
     const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f), zero = _mm256_setzero_ps();
@@ -88,13 +90,10 @@ AVX2 static inline void block8(const ss_fast_src *s, const ss_fast_level *lv, ui
     __m256 a2 = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(w7), 16));
     __m256 ex = _mm256_sub_ps(dx, cx), ey = _mm256_sub_ps(dy, cy), ez = _mm256_sub_ps(dz, cz);
     __m256 e8 = _mm256_fmadd_ps(ez, ez, _mm256_fmadd_ps(ey, ey, _mm256_mul_ps(ex, ex)));
-    __m256 gx = _mm256_fmsub_ps(cy, a2, _mm256_mul_ps(cz, a1));
-    __m256 gy = _mm256_fmsub_ps(cz, a0, _mm256_mul_ps(cx, a2));
-    __m256 gz = _mm256_fmsub_ps(cx, a1, _mm256_mul_ps(cy, a0));
-    __m256 da = _mm256_fmadd_ps(dz, a2, _mm256_fmadd_ps(dy, a1, _mm256_mul_ps(dx, a0)));
-    __m256 dg = _mm256_fmadd_ps(dz, gz, _mm256_fmadd_ps(dy, gy, _mm256_mul_ps(dx, gx)));
-    __m256 iso = _mm256_mul_ps(_mm256_mul_ps(half, m), _mm256_mul_ps(e8, _mm256_fnmadd_ps(quarter, e8, one)));
-    __m256 q = _mm256_fnmadd_ps(dg, dg, _mm256_fmadd_ps(da, da, iso));
+    __m256 aa = _mm256_fmadd_ps(a2, a2, _mm256_fmadd_ps(a1, a1, _mm256_mul_ps(a0, a0)));
+    __m256 ra = _mm256_fmadd_ps(ez, a2, _mm256_fmadd_ps(ey, a1, _mm256_mul_ps(ex, a0)));
+    __m256 s2 = _mm256_mul_ps(e8, _mm256_fnmadd_ps(quarter, e8, one));
+    __m256 q = _mm256_fmadd_ps(_mm256_add_ps(ra, ra), ra, _mm256_mul_ps(_mm256_fmsub_ps(half, m, aa), s2));
     __m256 wt = _mm256_mul_ps(_mm256_loadu_ps(lv->s + e), ggx_node_weight8(k1, e8, m, q));
     *ar = _mm256_fmadd_ps(wt, r, *ar);
     *ag = _mm256_fmadd_ps(wt, g, *ag);
@@ -151,13 +150,10 @@ AVX2 static inline void block16(const ss_fast_src *s, const ss_fast_level *lv, u
     __m512 a2 = _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_castps_si512(w7), 16));
     __m512 ex = _mm512_sub_ps(dx, cx), ey = _mm512_sub_ps(dy, cy), ez = _mm512_sub_ps(dz, cz);
     __m512 e16 = _mm512_fmadd_ps(ez, ez, _mm512_fmadd_ps(ey, ey, _mm512_mul_ps(ex, ex)));
-    __m512 gx = _mm512_fmsub_ps(cy, a2, _mm512_mul_ps(cz, a1));
-    __m512 gy = _mm512_fmsub_ps(cz, a0, _mm512_mul_ps(cx, a2));
-    __m512 gz = _mm512_fmsub_ps(cx, a1, _mm512_mul_ps(cy, a0));
-    __m512 da = _mm512_fmadd_ps(dz, a2, _mm512_fmadd_ps(dy, a1, _mm512_mul_ps(dx, a0)));
-    __m512 dg = _mm512_fmadd_ps(dz, gz, _mm512_fmadd_ps(dy, gy, _mm512_mul_ps(dx, gx)));
-    __m512 iso = _mm512_mul_ps(_mm512_mul_ps(half, m), _mm512_mul_ps(e16, _mm512_fnmadd_ps(quarter, e16, one)));
-    __m512 q = _mm512_fnmadd_ps(dg, dg, _mm512_fmadd_ps(da, da, iso));
+    __m512 aa = _mm512_fmadd_ps(a2, a2, _mm512_fmadd_ps(a1, a1, _mm512_mul_ps(a0, a0)));
+    __m512 ra = _mm512_fmadd_ps(ez, a2, _mm512_fmadd_ps(ey, a1, _mm512_mul_ps(ex, a0)));
+    __m512 s2 = _mm512_mul_ps(e16, _mm512_fnmadd_ps(quarter, e16, one));
+    __m512 q = _mm512_fmadd_ps(_mm512_add_ps(ra, ra), ra, _mm512_mul_ps(_mm512_fmsub_ps(half, m, aa), s2));
     /* ggx_node_weight8 on 16 lanes */
     __m512 k2 = _mm512_add_ps(k1, k1), k4 = _mm512_add_ps(k2, k2);
     __m512 k12 = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(12.0f), k1), k1);

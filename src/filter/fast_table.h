@@ -55,7 +55,9 @@ static inline float ss_bf16_lo(uint32_t w)
 
 /* The node's kernel weight at direction d: W + m c W_e + 2 q W_ee with q = r^T T r, r = d - c,
  * the second-order expansion of the mean of W = c / (1 + k1 e)^2 over the node's flux. With T as
- * above and r.c = -e/2: q = (m / 2) e (1 - e/4) + (d.a)^2 - (d.(c x a))^2. The isotropic part
+ * above and r.c = -e/2: q = (m / 2) e (1 - e/4) + (r.a)^2 - (r.(c x a))^2 (r, not d: the bfloat16 a is
+ * tangent only to 2^-9, and d.a = r.a + c.a would carry that into near nodes' q, where r is
+ * small). The isotropic part
  * alone is texel_sum.h's (m / 4) Lap W; the rest is there because the radial and the tangential
  * curvature of a zonal kernel differ (W_rr - W_tt = 4 e (1 - e/4) W_ee) and a node's flux need
  * not spread evenly. In double, for the tables; the gathers have the float forms. */
@@ -66,7 +68,7 @@ static inline double ss_fast_node_weight(float k1, const double d[3], const uint
     double r[3] = {d[0] - v[3], d[1] - v[4], d[2] - v[5]}, e = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
     double m = ss_bf16_hi(n[6]), a[3] = {ss_bf16_lo(n[6]), ss_bf16_hi(n[7]), ss_bf16_lo(n[7])};
     double g[3] = {v[4] * a[2] - v[5] * a[1], v[5] * a[0] - v[3] * a[2], v[3] * a[1] - v[4] * a[0]};
-    double da = d[0] * a[0] + d[1] * a[1] + d[2] * a[2], dg = d[0] * g[0] + d[1] * g[1] + d[2] * g[2];
+    double da = r[0] * a[0] + r[1] * a[1] + r[2] * a[2], dg = r[0] * g[0] + r[1] * g[1] + r[2] * g[2];
     double c = 1.0 - 0.5 * e, iu = 1.0 / (1.0 + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
     double we = -0.5 * iu2 - 2.0 * k1 * c * iu3, wee = 2.0 * k1 * iu3 + 6.0 * (double)k1 * k1 * c * iu2 * iu2;
     double q = 0.5 * m * e * (1.0 - 0.25 * e) + da * da - dg * dg;
