@@ -149,7 +149,9 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
                           d->source_size, d->size);
         goto fail;
     }
-    if ((st = ss_fast_pyramid_init(&f->pyr, &tree, err)) != SS_OK)
+    for (int face = 0; face < 6; face++)
+        face_rotation(face, f->src.rot[face]);
+    if ((st = ss_fast_pyramid_init(&f->pyr, &tree, (const signed char(*)[3][3])f->src.rot, err)) != SS_OK)
         goto fail;
     f->bytes += f->pyr.bytes;
     /* The pyramid of a constant source: the tables' normalisation uses its nodes, so a constant
@@ -194,9 +196,10 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
     f->lv[0].roughness = ss_level_roughness(d->mapping, 0, f->levels);
     if ((st = build_jobs(f, err)) != SS_OK)
         goto fail;
-    f->src = (ss_fast_src){f->pyr.flux0, f->pyr.gpyr, f->perm, f->perm + 8 * f->pyr.off[1], {{{0}}}};
-    for (int face = 0; face < 6; face++)
-        face_rotation(face, f->src.rot[face]);
+    f->src.flux0 = f->pyr.flux0;
+    f->src.pyr = f->pyr.gpyr;
+    f->src.perm0 = f->perm;
+    f->src.permu = f->perm + 8 * f->pyr.off[1];
     f->gather = d->portable ? NULL : ss_fast_gather_avx512();
     if (!f->gather && !d->portable)
         f->gather = ss_fast_gather_avx2();

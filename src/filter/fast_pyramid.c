@@ -7,7 +7,12 @@
 
 enum { PR, PG, PB, PY, M1X, M1Y, M1Z, M2XX, M2YY, M2ZZ, M2XY, M2XZ, M2YZ, PYR_RUN };
 enum { OX, OY, OZ, DX, DY, DZ, MO, PYR_GEO };
-enum { UX, UY, UZ, GXX, GYY, GZZ, GXY, GXZ, GYZ, R0, G0, B0, Y0, PYR_LEV0 };
+enum { UX, UY, UZ, GXX, GYY, GZZ, GXY, GXZ, GYZ, PYR_LEV0 };
+enum { RR, RG, RB, RY, PYR_ROW }; /* a row buffer: flux R G B and Y of one level-0 row */
+
+/* The components of a symmetric tensor in the order xx, yy, zz, xy, xz, yz. */
+static const int ia[6] = {0, 1, 2, 0, 0, 1}, ib[6] = {0, 1, 2, 1, 2, 2};
+static const int pair[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
 
 /* Cache-line aligned: a 32-byte record or a 16-byte texel then never straddles two lines (with
  * malloc's 16-byte alignment half the records did, depending on the heap: 10-20 % of the
@@ -23,11 +28,27 @@ static size_t parent_index(const ss_fast_pyramid *p, int lvl, int face, int x, i
     return ss_fast_pyramid_index(p->off, lvl + 1, w, face, x / 2, y / 2);
 }
 
-ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, ss_error *err)
+ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signed char rot[6][3][3], ss_error *err)
 {
     memset(p, 0, sizeof *p);
     p->w0 = t->lv[0].w;
     p->levels = t->levels;
+    /* Face f's texel (x, y) is face 0's rotated by the signed permutation M_f: its moments are
+     * face 0's with components permuted and signs flipped, u_f[a] = s_a u_0[pi(a)] and
+     * G_f[a][b] = s_a s_b G_0[pi(a)][pi(b)]. */
+    for (int f = 0; f < 6; f++) {
+        int pi[3] = {0, 1, 2}, sg[3] = {1, 1, 1};
+        for (int a = 0; a < 3; a++)
+            for (int c = 0; c < 3; c++)
+                if (rot[f][a][c])
+                    pi[a] = c, sg[a] = rot[f][a][c];
+        for (int a = 0; a < 3; a++)
+            p->src9[f][a] = (signed char)(UX + pi[a]), p->sgn9[f][a] = (float)sg[a];
+        for (int q = 0; q < 6; q++) {
+            p->src9[f][3 + q] = (signed char)(GXX + pair[pi[ia[q]]][pi[ib[q]]]);
+            p->sgn9[f][3 + q] = (float)(sg[ia[q]] * sg[ib[q]]);
+        }
+    }
     for (int l = 0; l < p->levels; l++) {
         size_t w = (size_t)t->lv[l].w;
         p->off[l + 1] = p->off[l] + 6 * w * w;
@@ -37,14 +58,17 @@ ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, ss_error *e
     }
     size_t n0 = p->off[1], nu = p->off[p->levels] - n0, nu1 = nu ? nu : 1;
     p->nu = nu;
+    size_t nf = (size_t)p->w0 * p->w0;
     p->flux0 = alloc_lines(n0 * 4 * sizeof(float));
-    p->lev0 = malloc(n0 * PYR_LEV0 * sizeof(float));
+    p->lev0 = malloc(nf * PYR_LEV0 * sizeof(float));
+    p->rows = malloc((size_t)6 * 2 * PYR_ROW * p->w0 * sizeof(float));
     p->run = malloc(nu1 * PYR_RUN * sizeof(float));
     p->geo = malloc(nu1 * PYR_GEO * sizeof(float));
     p->gpyr = alloc_lines(nu1 * SS_FAST_GNODE * sizeof(uint32_t));
-    if (!p->flux0 || !p->lev0 || !p->run || !p->geo || !p->gpyr)
+    if (!p->flux0 || !p->lev0 || !p->rows || !p->run || !p->geo || !p->gpyr)
         goto nomem;
-    p->bytes = (n0 * (4 + PYR_LEV0) + nu * (PYR_RUN + PYR_GEO + SS_FAST_GNODE)) * sizeof(float);
+    p->bytes = (n0 * 4 + nf * PYR_LEV0 + (size_t)12 * PYR_ROW * p->w0 + nu * (PYR_RUN + PYR_GEO + SS_FAST_GNODE)) *
+               sizeof(float);
     for (int l = 1; l < p->levels; l++) {
         const ss_tree_level *L = &t->lv[l], *U = l + 1 < p->levels ? &t->lv[l + 1] : NULL;
         for (int f = 0; f < 6; f++)
@@ -59,28 +83,27 @@ ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, ss_error *e
                     p->geo[MO * nu + g] = L->mo[i];
                 }
     }
+    /* Face 0 only: the other faces' are rotations of it (above). */
     const ss_tree_level *L = &t->lv[0];
-    for (int f = 0; f < 6; f++)
-        for (int y = 0; y < L->w; y++)
-            for (int x = 0; x < L->w; x++) {
-                size_t i = ((size_t)f * L->w + y) * L->w + x;
-                double o[3] = {L->ox[i], L->oy[i], L->oz[i]}, tt[6], h = 0.5 * L->mo[i], dd[3] = {0, 0, 0};
-                ss_texel_second_moment(f, x, y, L->w, o, tt);
-                if (p->levels > 1) {
-                    size_t q = parent_index(p, 0, f, x, y) - n0;
-                    for (int c = 0; c < 3; c++)
-                        dd[c] = o[c] - p->geo[(OX + c) * nu + q];
-                }
-                /* Moments of a unit flux about the parent's o: u = D - (m/2) o (E[l] = (1 - m/2) o),
-                 * G = T0 - (m/2)(D o^T + o D^T) + D D^T. */
-                static const int ia[6] = {0, 1, 2, 0, 0, 1}, ib[6] = {0, 1, 2, 1, 2, 2};
+    for (int y = 0; y < L->w; y++)
+        for (int x = 0; x < L->w; x++) {
+            size_t i = (size_t)y * L->w + x;
+            double o[3] = {L->ox[i], L->oy[i], L->oz[i]}, tt[6], h = 0.5 * L->mo[i], dd[3] = {0, 0, 0};
+            ss_texel_second_moment(0, x, y, L->w, o, tt);
+            if (p->levels > 1) {
+                size_t q = parent_index(p, 0, 0, x, y) - n0;
                 for (int c = 0; c < 3; c++)
-                    p->lev0[(UX + c) * n0 + i] = (float)(dd[c] - h * o[c]);
-                for (int c = 0; c < 6; c++) {
-                    int a = ia[c], b = ib[c];
-                    p->lev0[(GXX + c) * n0 + i] = (float)(tt[c] - h * (dd[a] * o[b] + o[a] * dd[b]) + dd[a] * dd[b]);
-                }
+                    dd[c] = o[c] - p->geo[(OX + c) * nu + q];
             }
+            /* Moments of a unit flux about the parent's o: u = D - (m/2) o (E[l] = (1 - m/2) o),
+             * G = T0 - (m/2)(D o^T + o D^T) + D D^T. */
+            for (int c = 0; c < 3; c++)
+                p->lev0[(UX + c) * nf + i] = (float)(dd[c] - h * o[c]);
+            for (int c = 0; c < 6; c++) {
+                int a = ia[c], b = ib[c];
+                p->lev0[(GXX + c) * nf + i] = (float)(tt[c] - h * (dd[a] * o[b] + o[a] * dd[b]) + dd[a] * dd[b]);
+            }
+        }
     return SS_OK;
 nomem:
     ss_fast_pyramid_free(p);
@@ -93,6 +116,7 @@ void ss_fast_pyramid_free(ss_fast_pyramid *p)
         free(p->om[l]);
     free(p->flux0);
     free(p->lev0);
+    free(p->rows);
     free(p->run);
     free(p->geo);
     free(p->gpyr);
@@ -162,7 +186,6 @@ static inline void finish8(ss_fast_pyramid *p, size_t g, int n)
     v8f h = 0.5f * mo;
     v8f iso[6] = {h * (one - o[0] * o[0]), h * (one - o[1] * o[1]), h * (one - o[2] * o[2]),
                   -h * o[0] * o[1],        -h * o[0] * o[2],        -h * o[1] * o[2]};
-    static const int ia[6] = {0, 1, 2, 0, 0, 1}, ib[6] = {0, 1, 2, 1, 2, 2};
     for (int q = 0; q < 6; q++) {
         int a = ia[q], b = ib[q];
         t[q] = sel(lit, ldn(r + (M2XX + q) * nu, n) * inv - v[a] * d[b] - d[a] * v[b] + d[a] * d[b], iso[q]);
@@ -218,11 +241,11 @@ static inline void sum4(float *restrict o, const float *restrict a, const float 
         o[x] = (a[2 * x] + a[2 * x + 1]) + (b[2 * x] + b[2 * x + 1]);
 }
 static inline void add_dot4(float *restrict o, const float *restrict ya, const float *restrict yb,
-                            const float *restrict ua, const float *restrict ub, int w)
+                             const float *restrict ua, const float *restrict ub, float sign, int w)
 {
     for (int x = 0; x < w; x++)
-        o[x] += (ya[2 * x] * ua[2 * x] + ya[2 * x + 1] * ua[2 * x + 1]) +
-                (yb[2 * x] * ub[2 * x] + yb[2 * x + 1] * ub[2 * x + 1]);
+        o[x] += sign * ((ya[2 * x] * ua[2 * x] + ya[2 * x + 1] * ua[2 * x + 1]) +
+                        (yb[2 * x] * ub[2 * x] + yb[2 * x + 1] * ub[2 * x + 1]));
 }
 static inline void add_tri4(float *restrict o, const float *restrict ya, const float *restrict yb,
                             const float *restrict ua, const float *restrict ub, const float *restrict va,
@@ -233,7 +256,31 @@ static inline void add_tri4(float *restrict o, const float *restrict ya, const f
                 (yb[2 * x] * ub[2 * x] * vb[2 * x] + yb[2 * x + 1] * ub[2 * x + 1] * vb[2 * x + 1]);
 }
 
-/* Row y of level l of one face from level l - 1 (fast_pyramid.h's sums), then its records. */
+/* Row y of level 1 of one face from the level-0 rows 2y (ra) and 2y + 1 (rb), then its records:
+ * the flux sums, and the moments from face 0's tabulated unit-flux moments, rotated. */
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void merge_row1(ss_fast_pyramid *p, int face, int y, const float *ra, const float *rb)
+{
+    const size_t nu = p->nu, nf = (size_t)p->w0 * p->w0;
+    int w = ss_level_size(p->w0, 1), cw = 2 * w;
+    size_t ca = (size_t)2 * y * cw, cb = ca + (size_t)cw;
+    size_t g = ss_fast_pyramid_index(p->off, 1, w, face, 0, y) - p->off[1];
+    float *r = p->run;
+    for (int q = 0; q < 4; q++)
+        sum4(r + (PR + q) * nu + g, ra + q * cw, rb + q * cw, w);
+    const float *ya = ra + RY * cw, *yb = rb + RY * cw;
+    for (int q = 0; q < 9; q++) {
+        float *o = r + (M1X + q) * nu + g;
+        const float *u = p->lev0 + p->src9[face][q] * nf;
+        memset(o, 0, (size_t)w * sizeof *o);
+        add_dot4(o, ya, yb, u + ca, u + cb, p->sgn9[face][q], w);
+    }
+    finish_row(p, g, (size_t)w);
+}
+
+/* Row y of level l >= 2 of one face from level l - 1 (fast_pyramid.h's sums), then its records. */
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
 __attribute__((target_clones("avx2", "default")))
 #endif
@@ -244,52 +291,68 @@ static void merge_row(ss_fast_pyramid *p, int l, int face, int y)
     size_t ca = ss_fast_pyramid_index(p->off, l - 1, cw, face, 0, 2 * y), cb = ca + (size_t)cw;
     size_t g = ss_fast_pyramid_index(p->off, l, w, face, 0, y) - n0;
     float *r = p->run;
-    if (l == 1) {
-        const float *f0 = p->lev0;
-        for (int q = 0; q < 4; q++)
-            sum4(r + (PR + q) * nu + g, f0 + (R0 + q) * n0 + ca, f0 + (R0 + q) * n0 + cb, w);
-        const float *ya = f0 + Y0 * n0 + ca, *yb = f0 + Y0 * n0 + cb;
-        for (int q = 0; q < 9; q++) {
-            float *o = r + (M1X + q) * nu + g;
-            memset(o, 0, (size_t)w * sizeof *o);
-            add_dot4(o, ya, yb, f0 + (UX + q) * n0 + ca, f0 + (UX + q) * n0 + cb, w);
-        }
-    } else {
-        ca -= n0, cb -= n0;
-        for (int q = 0; q < PYR_RUN; q++)
-            sum4(r + q * nu + g, r + q * nu + ca, r + q * nu + cb, w);
-        const float *ya = r + PY * nu + ca, *yb = r + PY * nu + cb;
-        const float *dd[3] = {p->geo + DX * nu, p->geo + DY * nu, p->geo + DZ * nu};
-        const float *m1[3] = {r + M1X * nu, r + M1Y * nu, r + M1Z * nu};
-        for (int q = 0; q < 3; q++)
-            add_dot4(r + (M1X + q) * nu + g, ya, yb, dd[q] + ca, dd[q] + cb, w);
-        static const int ia[6] = {0, 1, 2, 0, 0, 1}, ib[6] = {0, 1, 2, 1, 2, 2};
-        for (int q = 0; q < 6; q++) {
-            int a = ia[q], b = ib[q];
-            float *o = r + (M2XX + q) * nu + g;
-            add_dot4(o, dd[a] + ca, dd[a] + cb, m1[b] + ca, m1[b] + cb, w);
-            add_dot4(o, m1[a] + ca, m1[a] + cb, dd[b] + ca, dd[b] + cb, w);
-            add_tri4(o, ya, yb, dd[a] + ca, dd[a] + cb, dd[b] + ca, dd[b] + cb, w);
-        }
+    ca -= n0, cb -= n0;
+    for (int q = 0; q < PYR_RUN; q++)
+        sum4(r + q * nu + g, r + q * nu + ca, r + q * nu + cb, w);
+    const float *ya = r + PY * nu + ca, *yb = r + PY * nu + cb;
+    const float *dd[3] = {p->geo + DX * nu, p->geo + DY * nu, p->geo + DZ * nu};
+    const float *m1[3] = {r + M1X * nu, r + M1Y * nu, r + M1Z * nu};
+    for (int q = 0; q < 3; q++)
+        add_dot4(r + (M1X + q) * nu + g, ya, yb, dd[q] + ca, dd[q] + cb, 1.0f, w);
+    for (int q = 0; q < 6; q++) {
+        int a = ia[q], b = ib[q];
+        float *o = r + (M2XX + q) * nu + g;
+        add_dot4(o, dd[a] + ca, dd[a] + cb, m1[b] + ca, m1[b] + cb, 1.0f, w);
+        add_dot4(o, m1[a] + ca, m1[a] + cb, dd[b] + ca, dd[b] + cb, 1.0f, w);
+        add_tri4(o, ya, yb, dd[a] + ca, dd[a] + cb, dd[b] + ca, dd[b] + cb, w);
     }
     finish_row(p, g, (size_t)w);
+}
+
+/* Level-0 row y of one face: its flux into flux0, and (row != NULL) as PYR_ROW rows of w0
+ * floats. The arrays never overlap (restrict: the loops vectorise). */
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void flux_row(ss_fast_pyramid *p, const float *s, int face, int y, float *row)
+{
+    const int w0 = p->w0;
+    const float *restrict om = p->om[0] + (size_t)y * w0, *restrict in = s + (size_t)y * w0 * 4;
+    float *restrict o = p->flux0 + 4 * ss_fast_pyramid_index(p->off, 0, w0, face, 0, y);
+    if (!row) {
+        for (int x = 0; x < w0; x++) {
+            float a = om[x], r = in[4 * x], g = in[4 * x + 1], b = in[4 * x + 2];
+            o[4 * x] = r * a, o[4 * x + 1] = g * a, o[4 * x + 2] = b * a;
+            o[4 * x + 3] = (0.2126f * r + 0.7152f * g + 0.0722f * b) * a;
+        }
+        return;
+    }
+    float *restrict fr = row + RR * w0, *restrict fg = row + RG * w0, *restrict fb = row + RB * w0;
+    float *restrict fy = row + RY * w0;
+    for (int x = 0; x < w0; x++) {
+        float a = om[x], r = in[4 * x], g = in[4 * x + 1], b = in[4 * x + 2];
+        float vr = r * a, vg = g * a, vb = b * a, vy = (0.2126f * r + 0.7152f * g + 0.0722f * b) * a;
+        o[4 * x] = fr[x] = vr, o[4 * x + 1] = fg[x] = vg, o[4 * x + 2] = fb[x] = vb, o[4 * x + 3] = fy[x] = vy;
+    }
 }
 
 void ss_fast_pyramid_face(ss_fast_pyramid *p, const ss_cubemap *src, int face)
 {
     const int w0 = p->w0;
-    const size_t n0 = p->off[1];
-    const float *s = ss_cubemap_face(src, 0, face), *om = p->om[0];
-    size_t base = ss_fast_pyramid_index(p->off, 0, w0, face, 0, 0);
-    float *soa = p->lev0 + base;
-    for (size_t i = 0; i < (size_t)w0 * w0; i++, s += 4) {
-        float *o = p->flux0 + 4 * (base + i), a = om[i];
-        o[0] = s[0] * a, o[1] = s[1] * a, o[2] = s[2] * a;
-        o[3] = (0.2126f * s[0] + 0.7152f * s[1] + 0.0722f * s[2]) * a;
-        for (int q = 0; q < 4; q++)
-            soa[(R0 + q) * n0 + i] = o[q];
+    const float *s = ss_cubemap_face(src, 0, face);
+    if (p->levels < 2) {
+        for (int y = 0; y < w0; y++)
+            flux_row(p, s, face, y, NULL);
+        return;
     }
-    for (int l = 1; l < p->levels; l++)
+    /* Level 0 two rows at a time, each pair merged into its level-1 row while in cache. */
+    float *ra = p->rows + (size_t)face * 2 * PYR_ROW * w0, *rb = ra + (size_t)PYR_ROW * w0;
+    for (int y = 0; y < w0 / 2; y++) {
+        flux_row(p, s, face, 2 * y, ra);
+        flux_row(p, s, face, 2 * y + 1, rb);
+        merge_row1(p, face, y, ra, rb);
+    }
+    for (int l = 2; l < p->levels; l++)
         for (int y = 0; y < ss_level_size(w0, l); y++)
             merge_row(p, l, face, y);
 }

@@ -8,7 +8,10 @@
  *     M1 += M1_k + Y_k D,   M2 += M2_k + D M1_k^T + M1_k D^T + Y_k D D^T,
  * and about a nearby fixed point they are small numbers, so float keeps their precision (raw
  * moments about the origin would cancel to nothing in the tensor). A level-0 texel is uniform,
- * so its moments are its geometry times Y_k: those shifted terms are tabulated per texel. From
+ * so its moments are its geometry times Y_k: those shifted terms are tabulated per texel of face
+ * 0, and the other faces' are their rotations (a signed permutation of the components). Level 0
+ * is read two rows at a time and merged into level 1 at once, so its flux goes through memory
+ * only once. From
  * the moments, per node: the luminous-flux centroid c = (o + M1 / Y) / |o + M1 / Y|, the tensor
  * T = E[(l - c)(l - c)^T] = M2 / Y - v d^T - d v^T + d d^T (v = M1 / Y, d = c - o) and its
  * trace m = E|l - c|^2, packed into the gather record (fast_table.h). A black node keeps o and
@@ -29,14 +32,17 @@ typedef struct ss_fast_pyramid {
     float *flux0;                  /* level 0, 4 floats per texel: flux (R G B), Y Omega */
     float *run;                    /* levels >= 1, SoA: PYR_RUN fields of nu floats (fast_pyramid.c) */
     float *geo;                    /* levels >= 1, SoA: o (3), o - o_parent (3), geometric moment */
-    float *lev0;                   /* level 0, SoA: the shifted moments of a unit flux (9), then the
-                                      flux R G B Y of the probe (4) */
+    float *lev0;                   /* level 0 of face 0, SoA: the shifted moments of a unit flux (9) */
+    signed char src9[6][9];        /* per face: the lev0 field of each of its moments (rotated) */
+    float sgn9[6][9];              /* and its sign */
+    float *rows;                   /* per face, two level-0 rows: flux R G B Y, w0 floats each */
     uint32_t *gpyr;                /* levels >= 1: SS_FAST_GNODE words per texel, from off[1] on */
     size_t bytes;
 } ss_fast_pyramid;
 
-/* The geometry of tree t (built over a cube of face width w0). */
-ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, ss_error *err);
+/* The geometry of tree t (built over a cube of face width w0); rot: the rotations M_f that take
+ * face 0's texel (x, y) to face f's (fast_filter.c). */
+ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signed char rot[6][3][3], ss_error *err);
 void ss_fast_pyramid_free(ss_fast_pyramid *p);
 
 /* One face of stage 0 from level 0 of src (face width w0). */
