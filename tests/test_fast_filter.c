@@ -80,6 +80,13 @@ int main(void)
         CHECK(same(&a, &out)); /* the one-shot ss_prefilter path gives the same bits */
         CHECK(ss_fast_filter_run(f, &src, &b, 2, NULL, &err) == SS_OK);
         CHECK(memcmp(a.data, mem, bytes) == 0);
+        /* The context keeps its threads between calls and restarts them for another count. */
+        static const int counts[] = {2, 3, 4, 2, 1, 2};
+        for (size_t c = 0; c < sizeof counts / sizeof counts[0]; c++) {
+            memset(mem, 0, bytes);
+            CHECK(ss_fast_filter_run(f, &src, &b, counts[c], NULL, &err) == SS_OK);
+            CHECK_MSG(memcmp(a.data, mem, bytes) == 0, "%d threads, call %zu", counts[c], c);
+        }
         memset(mem, 0, bytes);
         int calls = 0;
         ss_executor ex = {serial_executor, &calls};

@@ -9,7 +9,8 @@
  * Every job of stage 0 must finish before any job of stage 1 starts. Jobs within a stage may
  * run in any order, on any threads, spread over frames: the output is bit-identical however the
  * work is sliced. ss_fast_filter_run does both stages on the library's threads or an engine's
- * ss_executor. No allocation happens after ss_fast_filter_create.
+ * ss_executor. No allocation happens after ss_fast_filter_create (but for the start of the
+ * context's threads, below).
  *
  * Conventions are those of cubemap.h (faces, orientation) and prefilter.h (mappings, Karis
  * weighting D(h) (n.l) with n = v = r): the result approximates ss_reference's. Level 0 is the
@@ -76,7 +77,10 @@ ss_status ss_fast_filter_check(const ss_fast_filter *f, const ss_cubemap *src, c
 /* One job. Arguments must have passed ss_fast_filter_check; never fails. */
 void ss_fast_filter_run_job(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int stage, int job);
 
-/* Both stages, on `threads` library threads (<= 0: all CPUs) or on ex when not NULL. */
+/* Both stages, on `threads` library threads (<= 0: all CPUs) or on ex when not NULL. The
+ * library threads belong to the context: the first call with threads > 1 starts threads - 1 of
+ * them, and they wait for the next call (spinning for 0.2 ms, then asleep) until
+ * ss_fast_filter_destroy; a call with another count restarts them. */
 ss_status ss_fast_filter_run(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int threads,
                              const ss_executor *ex, ss_error *err);
 
