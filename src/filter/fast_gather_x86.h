@@ -78,8 +78,9 @@ AVX2 static inline void block8(const ss_fast_src *s, const ss_fast_level *lv, ui
     for (int j = 0; j < 4; j++) {
         const float *p0 = (const float *)(const void *)ss_fast_node(s, ss_fast_rot(perm, ix[j]));
         const float *p1 = (const float *)(const void *)ss_fast_node(s, ss_fast_rot(perm, ix[4 + j]));
-        lo[j] = load2(p0, p1);
-        hi[j] = load2(p0 + 4, p1 + 4);
+        __m256 v0 = _mm256_loadu_ps(p0), v1 = _mm256_loadu_ps(p1); /* whole records, as block16 */
+        lo[j] = _mm256_permute2f128_ps(v0, v1, 0x20);
+        hi[j] = _mm256_permute2f128_ps(v0, v1, 0x31);
     }
     __m256 r, g, b, cx, cy, cz, w6, w7;
     transpose4(lo[0], lo[1], lo[2], lo[3], &r, &g, &b, &cx);
