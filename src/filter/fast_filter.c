@@ -202,7 +202,6 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
         st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the thread pool");
         goto fail;
     }
-    f->src.flux0 = f->pyr.flux0;
     f->src.pyr = f->pyr.gpyr;
     f->src.perm0 = f->perm;
     f->src.permu = f->perm + 8 * f->pyr.off[1];
@@ -303,8 +302,11 @@ static void run_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap 
     float *faces[6];
     for (int face = 0; face < 6; face++)
         faces[face] = ss_cubemap_face(out, l, face);
+    /* Level-0 entries read the probe itself: stage 0 need not copy it (-4-5 % at 128). */
+    ss_fast_src s = f->src;
+    s.lev0 = src->level[0];
     for (int y = jb->y0; y < jb->y1; y++)
-        f->gather(&f->src, lv, y, faces);
+        f->gather(&s, lv, y, faces);
 }
 
 void ss_fast_filter_run_job(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int stage, int j)

@@ -31,7 +31,7 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
     v4f acc = {0, 0, 0, 0};
     for (; e < e1; e++) {
         v4f L;
-        memcpy(&L, ss_fast_flux(s, ss_fast_rot(s->perm0 + face, lv->idx[e])), sizeof L);
+        memcpy(&L, ss_fast_texel(s, ss_fast_rot(s->perm0 + face, lv->idx[e])), sizeof L);
         acc += lv->s[e] * L;
     }
     for (; e < e2; e += 8) {

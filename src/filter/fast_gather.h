@@ -14,7 +14,8 @@
 #include "fast_table.h"
 
 typedef struct ss_fast_src {
-    const float *flux0;      /* pyramid level 0: 4 floats per texel, flux (R G B), Y Omega */
+    const float *lev0;       /* pyramid level 0: the source's level 0 (RGBA radiance, face-major),
+                                set per run (fast_filter.c); the fourth channel is never used */
     const uint32_t *pyr;     /* levels >= 1: SS_FAST_GNODE words per texel (fast_table.h), from
                                 pyramid index off1 on */
     /* Table index of a face-0 node (fast_table.h) -> the table indices of its rotations for the
@@ -26,14 +27,14 @@ typedef struct ss_fast_src {
 } ss_fast_src;
 
 /* Table index i (fast_table.h) -> its rotation for one face (perm: perm0 or permu + face; NULL:
- * face 0, the identity), its level-0 flux, its gather record. */
+ * face 0, the identity), its level-0 texel, its gather record. */
 static inline uint32_t ss_fast_rot(const uint32_t *perm, uint32_t i)
 {
     return perm ? *(const uint32_t *)(const void *)((const char *)perm + (size_t)i * 8) : i;
 }
-static inline const float *ss_fast_flux(const ss_fast_src *s, uint32_t i)
+static inline const float *ss_fast_texel(const ss_fast_src *s, uint32_t i)
 {
-    return (const float *)(const void *)((const char *)s->flux0 + (size_t)i * 4);
+    return (const float *)(const void *)((const char *)s->lev0 + (size_t)i * 4);
 }
 static inline const uint32_t *ss_fast_node(const ss_fast_src *s, uint32_t i)
 {

@@ -210,7 +210,7 @@ AVX2 static void gather_row_avx2(const ss_fast_src *s, const ss_fast_level *lv, 
             __m256 sw = _mm256_broadcast_ss(lv->s + e);
             const float *l[6];
             for (int face = 0; face < 6; face++)
-                l[face] = ss_fast_flux(s, ss_fast_rot(s->perm0 + face, i));
+                l[face] = ss_fast_texel(s, ss_fast_rot(s->perm0 + face, i));
             a01 = _mm256_fmadd_ps(sw, load2(l[0], l[1]), a01);
             a23 = _mm256_fmadd_ps(sw, load2(l[2], l[3]), a23);
             a45 = _mm256_fmadd_ps(sw, load2(l[4], l[5]), a45);

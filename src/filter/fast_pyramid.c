@@ -14,9 +14,8 @@ enum { RR, RG, RB, RY, PYR_ROW }; /* a row buffer: flux R G B and Y of one level
 static const int ia[6] = {0, 1, 2, 0, 0, 1}, ib[6] = {0, 1, 2, 1, 2, 2};
 static const int pair[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
 
-/* Cache-line aligned: a 32-byte record or a 16-byte texel then never straddles two lines (with
- * malloc's 16-byte alignment half the records did, depending on the heap: 10-20 % of the
- * gather's time). */
+/* Cache-line aligned: a 32-byte record then never straddles two lines (with malloc's 16-byte
+ * alignment half the records did, depending on the heap: 10-20 % of the gather's time). */
 static void *alloc_lines(size_t bytes)
 {
     return aligned_alloc(64, (bytes + 63) / 64 * 64);
@@ -59,15 +58,14 @@ ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signe
     size_t n0 = p->off[1], nu = p->off[p->levels] - n0, nu1 = nu ? nu : 1;
     p->nu = nu;
     size_t nf = (size_t)p->w0 * p->w0;
-    p->flux0 = alloc_lines(n0 * 4 * sizeof(float));
     p->lev0 = malloc(nf * PYR_LEV0 * sizeof(float));
     p->rows = malloc((size_t)6 * 2 * PYR_ROW * p->w0 * sizeof(float));
     p->run = malloc(nu1 * PYR_RUN * sizeof(float));
     p->geo = malloc(nu1 * PYR_GEO * sizeof(float));
     p->gpyr = alloc_lines(nu1 * SS_FAST_GNODE * sizeof(uint32_t));
-    if (!p->flux0 || !p->lev0 || !p->rows || !p->run || !p->geo || !p->gpyr)
+    if (!p->lev0 || !p->rows || !p->run || !p->geo || !p->gpyr)
         goto nomem;
-    p->bytes = (n0 * 4 + nf * PYR_LEV0 + (size_t)12 * PYR_ROW * p->w0 + nu * (PYR_RUN + PYR_GEO + SS_FAST_GNODE)) *
+    p->bytes = (nf * PYR_LEV0 + (size_t)12 * PYR_ROW * p->w0 + nu * (PYR_RUN + PYR_GEO + SS_FAST_GNODE)) *
                sizeof(float);
     for (int l = 1; l < p->levels; l++) {
         const ss_tree_level *L = &t->lv[l], *U = l + 1 < p->levels ? &t->lv[l + 1] : NULL;
@@ -114,7 +112,6 @@ void ss_fast_pyramid_free(ss_fast_pyramid *p)
 {
     for (int l = 0; l < SS_MAX_LEVELS; l++)
         free(p->om[l]);
-    free(p->flux0);
     free(p->lev0);
     free(p->rows);
     free(p->run);
@@ -309,30 +306,20 @@ static void merge_row(ss_fast_pyramid *p, int l, int face, int y)
     finish_row(p, g, (size_t)w);
 }
 
-/* Level-0 row y of one face: its flux into flux0, and (row != NULL) as PYR_ROW rows of w0
- * floats. The arrays never overlap (restrict: the loops vectorise). */
+/* Level-0 row y of one face (s: the face's texels) as PYR_ROW rows of w0 floats: flux R G B and
+ * luminous flux. The arrays never overlap (restrict: the loop vectorises). */
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-static void flux_row(ss_fast_pyramid *p, const float *s, int face, int y, float *row)
+static void flux_row(const ss_fast_pyramid *p, const float *s, int y, float *row)
 {
     const int w0 = p->w0;
     const float *restrict om = p->om[0] + (size_t)y * w0, *restrict in = s + (size_t)y * w0 * 4;
-    float *restrict o = p->flux0 + 4 * ss_fast_pyramid_index(p->off, 0, w0, face, 0, y);
-    if (!row) {
-        for (int x = 0; x < w0; x++) {
-            float a = om[x], r = in[4 * x], g = in[4 * x + 1], b = in[4 * x + 2];
-            o[4 * x] = r * a, o[4 * x + 1] = g * a, o[4 * x + 2] = b * a;
-            o[4 * x + 3] = (0.2126f * r + 0.7152f * g + 0.0722f * b) * a;
-        }
-        return;
-    }
     float *restrict fr = row + RR * w0, *restrict fg = row + RG * w0, *restrict fb = row + RB * w0;
     float *restrict fy = row + RY * w0;
     for (int x = 0; x < w0; x++) {
         float a = om[x], r = in[4 * x], g = in[4 * x + 1], b = in[4 * x + 2];
-        float vr = r * a, vg = g * a, vb = b * a, vy = (0.2126f * r + 0.7152f * g + 0.0722f * b) * a;
-        o[4 * x] = fr[x] = vr, o[4 * x + 1] = fg[x] = vg, o[4 * x + 2] = fb[x] = vb, o[4 * x + 3] = fy[x] = vy;
+        fr[x] = r * a, fg[x] = g * a, fb[x] = b * a, fy[x] = (0.2126f * r + 0.7152f * g + 0.0722f * b) * a;
     }
 }
 
@@ -340,16 +327,13 @@ void ss_fast_pyramid_face(ss_fast_pyramid *p, const ss_cubemap *src, int face)
 {
     const int w0 = p->w0;
     const float *s = ss_cubemap_face(src, 0, face);
-    if (p->levels < 2) {
-        for (int y = 0; y < w0; y++)
-            flux_row(p, s, face, y, NULL);
-        return;
-    }
+    if (p->levels < 2)
+        return; /* level 0 is the source itself (the gathers read it) */
     /* Level 0 two rows at a time, each pair merged into its level-1 row while in cache. */
     float *ra = p->rows + (size_t)face * 2 * PYR_ROW * w0, *rb = ra + (size_t)PYR_ROW * w0;
     for (int y = 0; y < w0 / 2; y++) {
-        flux_row(p, s, face, 2 * y, ra);
-        flux_row(p, s, face, 2 * y + 1, rb);
+        flux_row(p, s, 2 * y, ra);
+        flux_row(p, s, 2 * y + 1, rb);
         merge_row1(p, face, y, ra, rb);
     }
     for (int l = 2; l < p->levels; l++)

@@ -10,8 +10,8 @@
  * moments about the origin would cancel to nothing in the tensor). A level-0 texel is uniform,
  * so its moments are its geometry times Y_k: those shifted terms are tabulated per texel of face
  * 0, and the other faces' are their rotations (a signed permutation of the components). Level 0
- * is read two rows at a time and merged into level 1 at once, so its flux goes through memory
- * only once. From
+ * is not stored: the gathers read the source's texels, and stage 0 reads them two rows at a
+ * time and merges each pair into level 1 at once. From
  * the moments, per node: the luminous-flux centroid c = (o + M1 / Y) / |o + M1 / Y|, the tensor
  * T = E[(l - c)(l - c)^T] = M2 / Y - v d^T - d v^T + d d^T (v = M1 / Y, d = c - o) and its
  * trace m = E|l - c|^2, packed into the gather record (fast_table.h). A black node keeps o and
@@ -29,7 +29,6 @@ typedef struct ss_fast_pyramid {
     size_t off[SS_MAX_LEVELS + 1]; /* texel offsets per level (ss_fast_pyramid_index) */
     size_t nu;                     /* texels of the levels >= 1 */
     float *om[SS_MAX_LEVELS];      /* exact solid angle of the texels of one face, per level */
-    float *flux0;                  /* level 0, 4 floats per texel: flux (R G B), Y Omega */
     float *run;                    /* levels >= 1, SoA: PYR_RUN fields of nu floats (fast_pyramid.c) */
     float *geo;                    /* levels >= 1, SoA: o (3), o - o_parent (3), geometric moment */
     float *lev0;                   /* level 0 of face 0, SoA: the shifted moments of a unit flux (9) */

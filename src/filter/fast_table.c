@@ -162,8 +162,9 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         uint32_t gi = (uint32_t)(4 * (pi - (p ? c->off[1] : 0))); /* fast_table.h */
                         double wgt = sh * keep * node_weight(c, p, f, x, y, i, gi, d);
                         if (wgt > 0) {
-                            /* Level 0 is uniform inside each texel: its weight is final. */
-                            push(out, gi, p == 0 ? wgt / L->om[i] : sh * keep, p == 0);
+                            /* Level 0 is uniform inside each texel: its weight is final, and
+                             * it multiplies the texel's radiance. */
+                            push(out, gi, p == 0 ? wgt : sh * keep, p == 0);
                             den += wgt;
                         }
                         if (keep >= 1.0)

@@ -5,7 +5,7 @@
  *
  * A texel's entries come in two runs. Fixed entries [start, split) are level-0 texels, whose
  * weight does not depend on the radiance: s is the texel's integral of W times its share of the
- * cut, divided by its solid angle, and it multiplies the texel's flux L Omega. Kernel entries
+ * cut, and it multiplies the texel's radiance L (the source texel itself). Kernel entries
  * [split, next start) are coarser nodes, in whole blocks of SS_FAST_BLOCK (padded with zero
  * weights): s is the node's share of the cut, and the run time
  * evaluates W at the node's luminous-flux centroid with its flux second moment, so a bright
