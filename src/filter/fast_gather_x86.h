@@ -8,8 +8,8 @@
  * Fixed entries: the six faces share a texel's table, so each entry's index and weight are read
  * once and its six level-0 texels go two faces per 256-bit register (three independent FMA
  * chains). Kernel entries, 8 (or 16) per block and one face at a time: the node records (8
- * words each) are read as 128-bit halves, one record per 128-bit lane, and transposed within
- * the lanes, which gives R, G, B, c and the packed (m, a) as vectors; the kernel
+ * words each) are read whole, their halves regrouped one record per 128-bit lane and
+ * transposed within the lanes, which gives R, G, B, c and the packed (m, a) as vectors; the kernel
  * (ss_fast_node_weight) runs on all lanes and the flux accumulates in three vector sums, added
  * across lanes once per texel and face. */
 #include "fast_gather.h"
@@ -24,38 +24,76 @@ AVX2 static inline __m256 load2(const float *lo, const float *hi)
     return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lo)), _mm_loadu_ps(hi), 1);
 }
 
+/* The 8-lane (AVX2) and 16-lane (AVX-512) blocks share their arithmetic: each piece below is
+ * written once, for a register width W of 256 or 512 bits, and instantiated for both;
+ * SS_V(W, op) names the intrinsic _mm<W>_<op>. */
+#define SS_V(W, op) _mm##W##_##op
+
 /* Rows a0..a3 (4 floats per 128-bit lane) to columns, per lane. */
-AVX2 static inline void transpose4(__m256 a0, __m256 a1, __m256 a2, __m256 a3, __m256 *c0, __m256 *c1, __m256 *c2,
-                                   __m256 *c3)
+#define SS_DEFINE_TRANSPOSE4(W)                                                                     \
+    AVX2 static inline void transpose4_##W(__m##W a0, __m##W a1, __m##W a2, __m##W a3, __m##W *c0, \
+                                           __m##W *c1, __m##W *c2, __m##W *c3)                     \
+    {                                                                                               \
+        __m##W t0 = SS_V(W, unpacklo_ps)(a0, a1), t1 = SS_V(W, unpackhi_ps)(a0, a1);               \
+        __m##W t2 = SS_V(W, unpacklo_ps)(a2, a3), t3 = SS_V(W, unpackhi_ps)(a2, a3);               \
+        *c0 = SS_V(W, shuffle_ps)(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));                                \
+        *c1 = SS_V(W, shuffle_ps)(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));                                \
+        *c2 = SS_V(W, shuffle_ps)(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));                                \
+        *c3 = SS_V(W, shuffle_ps)(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));                                \
+    }
+
+/* w where the lane's cosine c is positive, else 0. */
+AVX2 static inline __m256 keep_lit256(__m256 w, __m256 c)
 {
-    __m256 t0 = _mm256_unpacklo_ps(a0, a1), t1 = _mm256_unpackhi_ps(a0, a1);
-    __m256 t2 = _mm256_unpacklo_ps(a2, a3), t3 = _mm256_unpackhi_ps(a2, a3);
-    *c0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
-    *c1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-    *c2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
-    *c3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+    return _mm256_and_ps(w, _mm256_cmp_ps(c, _mm256_setzero_ps(), _CMP_GT_OQ));
 }
 
-/* ss_fast_node_weight (fast_table.h) on 8 lanes, given q = r^T T r, in powers of iu = 1 / (1 + k1 e):
- * W + m c W_e + 2 q W_ee = iu^2 (A + iu (B + iu C)), A = c (1 - m/2), B = 4 k1 q - 2 k1 m c^2,
- * C = 12 k1^2 c q. The callers form q as (m/2 - |a|^2) e (1 - e/4) + 2 (r.a)^2: c x a and the
- * tangent part of a span the tangent plane with equal lengths, so (r.(c x a))^2 = |a|^2 |r_t|^2
- * - (r.a)^2, to within the bfloat16 rounding of a (six operations fewer per block). */
-AVX2 static inline __m256 ggx_node_weight8(__m256 k1, __m256 e, __m256 m, __m256 q)
-{
-    const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f), zero = _mm256_setzero_ps();
-    const __m256 k2 = _mm256_add_ps(k1, k1), k4 = _mm256_add_ps(k2, k2);
-    const __m256 k12 = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(12.0f), k1), k1);
-    __m256 c = _mm256_fnmadd_ps(half, e, one);
-    __m256 iu = _mm256_div_ps(one, _mm256_fmadd_ps(k1, e, one));
-    __m256 mc = _mm256_mul_ps(m, c);
-    __m256 A = _mm256_fnmadd_ps(half, mc, c);
-    __m256 B = _mm256_fmsub_ps(k4, q, _mm256_mul_ps(k2, _mm256_mul_ps(mc, c)));
-    __m256 C = _mm256_mul_ps(_mm256_mul_ps(k12, c), q);
-    __m256 h = _mm256_fmadd_ps(iu, _mm256_fmadd_ps(iu, C, B), A);
-    __m256 w = _mm256_max_ps(_mm256_mul_ps(_mm256_mul_ps(iu, iu), h), zero);
-    return _mm256_and_ps(w, _mm256_cmp_ps(c, zero, _CMP_GT_OQ));
-}
+/* One block's kernel entries after their records are transposed: R G B, c and the packed (m, a)
+ * per lane (fast_table.h), sw the table's shares; the flux weighted by ss_fast_node_weight
+ * (fast_table.h) is added to ar, ag, ab.
+ *
+ * q = r^T T r is formed as (m/2 - |a|^2) e (1 - e/4) + 2 (r.a)^2: c x a and the tangent part of a
+ * span the tangent plane with equal lengths, so (r.(c x a))^2 = |a|^2 |r_t|^2 - (r.a)^2, to
+ * within the bfloat16 rounding of a (six operations fewer per block). The weight, in powers of
+ * iu = 1 / (1 + k1 e): W + m c W_e + 2 q W_ee = iu^2 (A + iu (B + iu C)), A = c (1 - m/2),
+ * B = 4 k1 q - 2 k1 m c^2, C = 12 k1^2 c q. */
+#define SS_DEFINE_NODE_SUM(W)                                                                       \
+    AVX2 static inline void node_sum##W(__m##W k1, __m##W dx, __m##W dy, __m##W dz, __m##W r, __m##W g, \
+                                        __m##W b, __m##W cx, __m##W cy, __m##W cz, __m##W w6, __m##W w7, \
+                                        const float *sw, __m##W *ar, __m##W *ag, __m##W *ab)       \
+    {                                                                                               \
+        const __m##W quarter = SS_V(W, set1_ps)(0.25f), half = SS_V(W, set1_ps)(0.5f);             \
+        const __m##W one = SS_V(W, set1_ps)(1.0f), zero = SS_V(W, setzero_ps)();                   \
+        const __m##W##i hi16 = SS_V(W, set1_epi32)((int)0xFFFF0000u);                              \
+        __m##W m = SS_V(W, castsi##W##_ps)(SS_V(W, and_si##W)(SS_V(W, castps_si##W)(w6), hi16));  \
+        __m##W a0 = SS_V(W, castsi##W##_ps)(SS_V(W, slli_epi32)(SS_V(W, castps_si##W)(w6), 16));  \
+        __m##W a1 = SS_V(W, castsi##W##_ps)(SS_V(W, and_si##W)(SS_V(W, castps_si##W)(w7), hi16)); \
+        __m##W a2 = SS_V(W, castsi##W##_ps)(SS_V(W, slli_epi32)(SS_V(W, castps_si##W)(w7), 16));  \
+        __m##W ex = SS_V(W, sub_ps)(dx, cx), ey = SS_V(W, sub_ps)(dy, cy), ez = SS_V(W, sub_ps)(dz, cz); \
+        __m##W e = SS_V(W, fmadd_ps)(ez, ez, SS_V(W, fmadd_ps)(ey, ey, SS_V(W, mul_ps)(ex, ex)));  \
+        __m##W aa = SS_V(W, fmadd_ps)(a2, a2, SS_V(W, fmadd_ps)(a1, a1, SS_V(W, mul_ps)(a0, a0))); \
+        __m##W ra = SS_V(W, fmadd_ps)(ez, a2, SS_V(W, fmadd_ps)(ey, a1, SS_V(W, mul_ps)(ex, a0))); \
+        __m##W s2 = SS_V(W, mul_ps)(e, SS_V(W, fnmadd_ps)(quarter, e, one));                       \
+        __m##W q = SS_V(W, fmadd_ps)(SS_V(W, add_ps)(ra, ra), ra,                                  \
+                                     SS_V(W, mul_ps)(SS_V(W, fmsub_ps)(half, m, aa), s2));         \
+        __m##W k2 = SS_V(W, add_ps)(k1, k1), k4 = SS_V(W, add_ps)(k2, k2);                         \
+        __m##W k12 = SS_V(W, mul_ps)(SS_V(W, mul_ps)(SS_V(W, set1_ps)(12.0f), k1), k1);            \
+        __m##W c = SS_V(W, fnmadd_ps)(half, e, one);                                               \
+        __m##W iu = SS_V(W, div_ps)(one, SS_V(W, fmadd_ps)(k1, e, one));                           \
+        __m##W mc = SS_V(W, mul_ps)(m, c);                                                         \
+        __m##W A = SS_V(W, fnmadd_ps)(half, mc, c);                                                \
+        __m##W B = SS_V(W, fmsub_ps)(k4, q, SS_V(W, mul_ps)(k2, SS_V(W, mul_ps)(mc, c)));          \
+        __m##W C = SS_V(W, mul_ps)(SS_V(W, mul_ps)(k12, c), q);                                    \
+        __m##W h = SS_V(W, fmadd_ps)(iu, SS_V(W, fmadd_ps)(iu, C, B), A);                          \
+        __m##W w = SS_V(W, max_ps)(SS_V(W, mul_ps)(SS_V(W, mul_ps)(iu, iu), h), zero);             \
+        __m##W wt = SS_V(W, mul_ps)(SS_V(W, loadu_ps)(sw), keep_lit##W(w, c));                     \
+        *ar = SS_V(W, fmadd_ps)(wt, r, *ar);                                                       \
+        *ag = SS_V(W, fmadd_ps)(wt, g, *ag);                                                       \
+        *ab = SS_V(W, fmadd_ps)(wt, b, *ab);                                                       \
+    }
+
+SS_DEFINE_TRANSPOSE4(256)
+SS_DEFINE_NODE_SUM(256)
 
 /* The lane sums of r, g and b at once. */
 AVX2 static inline void hsum3(__m256 r, __m256 g, __m256 b, float out[3])
@@ -71,8 +109,6 @@ AVX2 static inline void hsum3(__m256 r, __m256 g, __m256 b, float out[3])
 AVX2 static inline void block8(const ss_fast_src *s, const ss_fast_level *lv, uint32_t e, const uint32_t *perm,
                                __m256 k1, __m256 dx, __m256 dy, __m256 dz, __m256 *ar, __m256 *ag, __m256 *ab)
 {
-    const __m256 quarter = _mm256_set1_ps(0.25f), half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
-    const __m256i hi16 = _mm256_set1_epi32((int)0xFFFF0000u);
     const uint32_t *ix = lv->idx + e;
     __m256 lo[4], hi[4];
     for (int j = 0; j < 4; j++) {
@@ -83,22 +119,9 @@ AVX2 static inline void block8(const ss_fast_src *s, const ss_fast_level *lv, ui
         hi[j] = _mm256_permute2f128_ps(v0, v1, 0x31);
     }
     __m256 r, g, b, cx, cy, cz, w6, w7;
-    transpose4(lo[0], lo[1], lo[2], lo[3], &r, &g, &b, &cx);
-    transpose4(hi[0], hi[1], hi[2], hi[3], &cy, &cz, &w6, &w7);
-    __m256 m = _mm256_and_ps(w6, _mm256_castsi256_ps(hi16));
-    __m256 a0 = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(w6), 16));
-    __m256 a1 = _mm256_and_ps(w7, _mm256_castsi256_ps(hi16));
-    __m256 a2 = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(w7), 16));
-    __m256 ex = _mm256_sub_ps(dx, cx), ey = _mm256_sub_ps(dy, cy), ez = _mm256_sub_ps(dz, cz);
-    __m256 e8 = _mm256_fmadd_ps(ez, ez, _mm256_fmadd_ps(ey, ey, _mm256_mul_ps(ex, ex)));
-    __m256 aa = _mm256_fmadd_ps(a2, a2, _mm256_fmadd_ps(a1, a1, _mm256_mul_ps(a0, a0)));
-    __m256 ra = _mm256_fmadd_ps(ez, a2, _mm256_fmadd_ps(ey, a1, _mm256_mul_ps(ex, a0)));
-    __m256 s2 = _mm256_mul_ps(e8, _mm256_fnmadd_ps(quarter, e8, one));
-    __m256 q = _mm256_fmadd_ps(_mm256_add_ps(ra, ra), ra, _mm256_mul_ps(_mm256_fmsub_ps(half, m, aa), s2));
-    __m256 wt = _mm256_mul_ps(_mm256_loadu_ps(lv->s + e), ggx_node_weight8(k1, e8, m, q));
-    *ar = _mm256_fmadd_ps(wt, r, *ar);
-    *ag = _mm256_fmadd_ps(wt, g, *ag);
-    *ab = _mm256_fmadd_ps(wt, b, *ab);
+    transpose4_256(lo[0], lo[1], lo[2], lo[3], &r, &g, &b, &cx);
+    transpose4_256(hi[0], hi[1], hi[2], hi[3], &cy, &cz, &w6, &w7);
+    node_sum256(k1, dx, dy, dz, r, g, b, cx, cy, cz, w6, w7, lv->s + e, ar, ag, ab);
 }
 
 #ifdef SS_GATHER_512
@@ -110,23 +133,18 @@ AVX2 static inline __m512 load2r(const float *p0, const float *p1) /* two whole 
     return _mm512_castpd_ps(_mm512_insertf64x4(v, _mm256_castps_pd(_mm256_loadu_ps(p1)), 1));
 }
 
-AVX2 static inline void transpose4x(__m512 a0, __m512 a1, __m512 a2, __m512 a3, __m512 *c0, __m512 *c1, __m512 *c2,
-                                    __m512 *c3)
+/* w where c > 0, else 0. */
+AVX2 static inline __m512 keep_lit512(__m512 w, __m512 c)
 {
-    __m512 t0 = _mm512_unpacklo_ps(a0, a1), t1 = _mm512_unpackhi_ps(a0, a1);
-    __m512 t2 = _mm512_unpacklo_ps(a2, a3), t3 = _mm512_unpackhi_ps(a2, a3);
-    *c0 = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
-    *c1 = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-    *c2 = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
-    *c3 = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+    return _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(c, _mm512_setzero_ps(), _CMP_GT_OQ), w);
 }
+
+SS_DEFINE_TRANSPOSE4(512)
+SS_DEFINE_NODE_SUM(512)
 
 AVX2 static inline void block16(const ss_fast_src *s, const ss_fast_level *lv, uint32_t e, const uint32_t *perm,
                                 __m512 k1, __m512 dx, __m512 dy, __m512 dz, __m512 *ar, __m512 *ag, __m512 *ab)
 {
-    const __m512 quarter = _mm512_set1_ps(0.25f), half = _mm512_set1_ps(0.5f), one = _mm512_set1_ps(1.0f);
-    const __m512 zero = _mm512_setzero_ps();
-    const __m512i hi16 = _mm512_set1_epi32((int)0xFFFF0000u);
     /* Four records at a time: with all sixteen addresses live at once, gcc 12 spilled them and
      * recomputed the indices (the block ran 20 % slower). Whole 32-byte records are read and
      * their halves regrouped by one shuffle per register: half the loads of reading each
@@ -143,34 +161,9 @@ AVX2 static inline void block16(const ss_fast_src *s, const ss_fast_level *lv, u
         hi[j] = _mm512_shuffle_f32x4(v01, v23, _MM_SHUFFLE(3, 1, 3, 1));
     }
     __m512 r, g, b, cx, cy, cz, w6, w7;
-    transpose4x(lo[0], lo[1], lo[2], lo[3], &r, &g, &b, &cx);
-    transpose4x(hi[0], hi[1], hi[2], hi[3], &cy, &cz, &w6, &w7);
-    __m512 m = _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(w6), hi16));
-    __m512 a0 = _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_castps_si512(w6), 16));
-    __m512 a1 = _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(w7), hi16));
-    __m512 a2 = _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_castps_si512(w7), 16));
-    __m512 ex = _mm512_sub_ps(dx, cx), ey = _mm512_sub_ps(dy, cy), ez = _mm512_sub_ps(dz, cz);
-    __m512 e16 = _mm512_fmadd_ps(ez, ez, _mm512_fmadd_ps(ey, ey, _mm512_mul_ps(ex, ex)));
-    __m512 aa = _mm512_fmadd_ps(a2, a2, _mm512_fmadd_ps(a1, a1, _mm512_mul_ps(a0, a0)));
-    __m512 ra = _mm512_fmadd_ps(ez, a2, _mm512_fmadd_ps(ey, a1, _mm512_mul_ps(ex, a0)));
-    __m512 s2 = _mm512_mul_ps(e16, _mm512_fnmadd_ps(quarter, e16, one));
-    __m512 q = _mm512_fmadd_ps(_mm512_add_ps(ra, ra), ra, _mm512_mul_ps(_mm512_fmsub_ps(half, m, aa), s2));
-    /* ggx_node_weight8 on 16 lanes */
-    __m512 k2 = _mm512_add_ps(k1, k1), k4 = _mm512_add_ps(k2, k2);
-    __m512 k12 = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(12.0f), k1), k1);
-    __m512 c = _mm512_fnmadd_ps(half, e16, one);
-    __m512 iu = _mm512_div_ps(one, _mm512_fmadd_ps(k1, e16, one));
-    __m512 mc = _mm512_mul_ps(m, c);
-    __m512 A = _mm512_fnmadd_ps(half, mc, c);
-    __m512 B = _mm512_fmsub_ps(k4, q, _mm512_mul_ps(k2, _mm512_mul_ps(mc, c)));
-    __m512 C = _mm512_mul_ps(_mm512_mul_ps(k12, c), q);
-    __m512 h = _mm512_fmadd_ps(iu, _mm512_fmadd_ps(iu, C, B), A);
-    __m512 w = _mm512_max_ps(_mm512_mul_ps(_mm512_mul_ps(iu, iu), h), zero);
-    w = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(c, zero, _CMP_GT_OQ), w);
-    __m512 wt = _mm512_mul_ps(_mm512_loadu_ps(lv->s + e), w);
-    *ar = _mm512_fmadd_ps(wt, r, *ar);
-    *ag = _mm512_fmadd_ps(wt, g, *ag);
-    *ab = _mm512_fmadd_ps(wt, b, *ab);
+    transpose4_512(lo[0], lo[1], lo[2], lo[3], &r, &g, &b, &cx);
+    transpose4_512(hi[0], hi[1], hi[2], hi[3], &cy, &cz, &w6, &w7);
+    node_sum512(k1, dx, dy, dz, r, g, b, cx, cy, cz, w6, w7, lv->s + e, ar, ag, ab);
 }
 #endif
 
