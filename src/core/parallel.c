@@ -185,7 +185,7 @@ void ss_pool_run2(ss_pool *p, int threads, int count0, int count1, ss_job_fn job
         threads = ss_cpu_count();
     if (threads > SS_MAX_THREADS)
         threads = SS_MAX_THREADS;
-    if (p && p->workers != threads - 1) {
+    if (p->workers != threads - 1) {
         pool_stop(p);
         atomic_store(&p->gen, 0);
         for (int i = 0; i < threads - 1; i++) {
@@ -194,9 +194,9 @@ void ss_pool_run2(ss_pool *p, int threads, int count0, int count1, ss_job_fn job
             p->workers++;
         }
     }
-    pool_run *r = p ? &p->run : &(pool_run){0};
+    pool_run *r = &p->run;
     run_init(r, count0, count0 + count1, job, ctx);
-    if (p && p->workers > 0) {
+    if (p->workers > 0) {
         atomic_store(&p->finished, 0);
         pthread_mutex_lock(&p->mu);
         atomic_fetch_add(&p->gen, 1);
@@ -204,7 +204,6 @@ void ss_pool_run2(ss_pool *p, int threads, int count0, int count1, ss_job_fn job
         pthread_mutex_unlock(&p->mu);
     }
     claim_jobs(r);
-    if (p)
-        while (atomic_load(&p->finished) < p->workers)
-            sched_yield();
+    while (atomic_load(&p->finished) < p->workers)
+        sched_yield();
 }

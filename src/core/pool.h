@@ -18,8 +18,8 @@ void ss_pool_destroy(ss_pool *p);
 /* job(ctx, i) for i in [0, count0), then for i in [count0, count0 + count1): every job of the
  * first stage finishes before any of the second starts. Runs on the calling thread and
  * threads - 1 workers (threads <= 0: all CPUs), started on the first call that needs them and
- * kept (a call with another thread count restarts them). Never fails: without workers the
- * calling thread does everything. */
+ * kept (a call with another thread count restarts them). p: from ss_pool_create. Never
+ * fails: workers that cannot be started leave their jobs to the calling thread. */
 void ss_pool_run2(ss_pool *p, int threads, int count0, int count1, ss_job_fn job, void *ctx);
 
 #endif
