@@ -37,7 +37,7 @@ endif()
 
 # The pipeline, one folder per stage: core -> io -> filter / lut / sh -> metrics.
 file(GLOB SS_LIB_SOURCES CONFIGURE_DEPENDS
-  src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c src/render/*.c)
+  src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c src/render/*.c src/brdf/*.c src/lookup/*.c)
 add_library(splitsum ${SS_LIB_SOURCES})
 # Its 8-lane sqrtf becomes one instruction only when sqrtf need not set errno (the library never
 # reads errno); its 8-lane helpers are static inline, so the AVX-argument ABI note does not apply.
@@ -116,6 +116,16 @@ if(SPLITSUM_BENCH)
     target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
   endforeach()
 endif()
+
+# Developer tools: tools/fit_lookup regenerates src/lookup/lookup_table.c.
+file(GLOB SS_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.c)
+foreach(src ${SS_TOOL_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_options(${name} PRIVATE ${SS_WARNINGS})
+  target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
+endforeach()
 
 if(SPLITSUM_FUZZ)
   # libFuzzer targets (clang): the library gets coverage instrumentation and the sanitizers.

@@ -11,6 +11,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "splitsum/lookup.h"
 #include "signals.h"
 #include "splitsum/io.h"
 #include "splitsum/lut.h"
@@ -34,7 +35,7 @@ static void bake_usage(FILE *out)
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
             "  --quiet             no progress output\n"
-            "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr preview_ggx.png\n"
+            "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup.h preview_ggx.png\n"
             "preview_source.png manifest.json.\n");
 }
 
@@ -218,6 +219,14 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
     fprintf(fp, "    {\"file\": \"dfg.exr\", \"kind\": \"lut\", \"format\": \"exr\", \"pixel\": \"half\", "
                 "\"row0\": \"top row of the image = first row of dfg.ktx2\", \"splitsum.lut\": %s},\n",
             lut_json);
+    char lookup_json[1024];
+    if (ss_lookup_json(lookup_json, sizeof lookup_json) < 0)
+        lookup_json[0] = '\0';
+    fprintf(fp, "    {\"file\": \"lookup.ktx2\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
+                "\"content\": \"the fitted LD lookup (docs/shading.md)\", \"splitsum.lookup\": %s},\n",
+            lookup_json[0] ? lookup_json : "null");
+    fprintf(fp, "    {\"file\": \"lookup.h\", \"kind\": \"lookup\", \"format\": \"c\", "
+                "\"content\": \"the same table as a C array\"},\n");
     fprintf(fp, "    {\"file\": \"preview_ggx.png\", \"kind\": \"preview\", \"format\": \"png\", "
                 "\"content\": \"ggx.ktx2, all levels side by side, ACES-tonemapped sRGB\"},\n");
     fprintf(fp, "    {\"file\": \"preview_source.png\", \"kind\": \"preview\", \"format\": \"png\", "
@@ -415,6 +424,26 @@ int cmd_bake(int argc, char **argv)
         if (st == SS_OK && join(path, sizeof path, dir, "dfg.exr"))
             st = ss_save_image(path, &lut, &so, &err);
         ss_image_free(&lut);
+    }
+    /* 6b. the fitted lookup table, as a texture and as a C header */
+    if (st == SS_OK) {
+        ss_image lk = {0};
+        char json[1024];
+        st = ss_lookup_table_image(&lk, &err);
+        if (st == SS_OK && ss_lookup_json(json, sizeof json) < 0)
+            st = ss_error_set(&err, SS_ERR_LIMIT, "bake: lookup metadata does not fit");
+        ss_save_options so;
+        ss_save_options_default(&so);
+        ss_kv kv = {"splitsum.lookup", json};
+        so.format = SS_FILE_KTX2;
+        so.pixel = SS_PIXEL_RGBA32F;
+        so.kv = &kv;
+        so.kv_count = 1;
+        if (st == SS_OK && join(path, sizeof path, dir, "lookup.ktx2"))
+            st = ss_save_image(path, &lk, &so, &err);
+        if (st == SS_OK && join(path, sizeof path, dir, "lookup.h"))
+            st = ss_lookup_write_header(path, "splitsum_lookup", &err);
+        ss_image_free(&lk);
     }
     /* 7. previews */
     if (st == SS_OK) {

@@ -28,8 +28,12 @@ static void render_usage(FILE *out)
             "  --samples N         ground truth: BRDF samples and as many environment samples per\n"
             "                      pixel (default 256)\n"
             "  --materials LIST    comma list of metal, dielectric, sheen (default all)\n"
-            "  --dominant-direction  fetch GGX LD at Filament's mix(R, n, alpha^2) instead of R\n"
-            "  --sheen-at-normal   fetch Charlie LD at n instead of R (the Khronos viewer's choice)\n"
+            "  --lookup LIST       comma list of karis (default), filament, frostbite, hdrp, fitted:\n"
+            "                      where the shader reads the LD cubes (splitsum/lookup.h); one strip\n"
+            "                      and one error table per lookup, against the same ground truth\n"
+            "  --dominant-direction  the same as --lookup filament\n"
+            "  --sheen-at-normal   the peers' Charlie fetch at n instead of R (the Khronos viewer's)\n"
+            "  --diffuse sh|cube   dielectric diffuse from the L2 SH (default) or the Lambert cube\n"
             "  --exposure EV       exposure in stops (default 0)\n"
             "  --tonemap T         aces (default, Narkowicz 2015 fit) | reinhard | clamp\n"
             "  --seed S            ground-truth seed (default 1)\n"
@@ -58,6 +62,25 @@ static int parse_materials(const char *s, unsigned *out)
     }
     *out = m;
     return m != 0;
+}
+
+static int parse_lookups(const char *s, ss_render_options *ro)
+{
+    char buf[256];
+    if (strlen(s) >= sizeof buf)
+        return 0;
+    strcpy(buf, s);
+    ro->lookups = 0;
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        int k = ss_parse_lookup(tok);
+        if (k < 0 || ro->lookups == SS_RENDER_MAX_LOOKUPS)
+            return 0;
+        for (int q = 0; q < ro->lookups; q++)
+            if (ro->lookup[q] == (ss_lookup)k)
+                return 0;
+        ro->lookup[ro->lookups++] = (ss_lookup)k;
+    }
+    return ro->lookups > 0;
 }
 
 static int is_bake_dir(const char *path)
@@ -92,21 +115,37 @@ static int write_json(const char *path, const char *in, const ss_render_set *set
                 "\"mapping\": \"%s\"},\n",
             set->source_is_ggx_level0 ? "ggx level 0" : "source", set->source.size, set->ggx.size, set->ggx.levels,
             ss_mapping_name(set->ggx_mapping));
-    fprintf(fp, "  \"ggx_direction\": \"%s\",\n", ro->dominant_direction ? "mix(R, n, alpha^2)" : "R");
+    fprintf(fp, "  \"lookup\": \"%s\",\n", ss_lookup_name(res->lookup[0]));
+    fprintf(fp, "  \"ggx_direction\": \"%s\",\n", res->lookup[0] == SS_LOOKUP_KARIS      ? "R"
+                                                   : res->lookup[0] == SS_LOOKUP_FILAMENT ? "mix(R, n, alpha^2)"
+                                                                                          : ss_lookup_name(res->lookup[0]));
     fprintf(fp, "  \"sheen_direction\": \"%s\",\n", ro->sheen_at_normal ? "n" : "R");
+    fprintf(fp, "  \"diffuse\": \"%s\",\n", ro->diffuse == SS_RENDER_DIFFUSE_CUBE ? "lambert cube" : "sh");
     fprintf(fp, "  \"samples\": %d,\n  \"seed\": %u,\n  \"panel\": [%d, %d],\n  \"seconds\": %.3f,\n", ro->samples,
-            (unsigned)ro->seed, res->split.width, res->split.height, seconds);
+            (unsigned)ro->seed, res->truth.width, res->truth.height, seconds);
     fprintf(fp, "  \"metric\": \"rel_l1 = sum |Y_split - Y_truth| / sum Y_truth over the sphere's pixels; rel_mean = "
                 "(sum Y_split - sum Y_truth) / sum Y_truth; truth_noise = sum |Y_half1 - Y_half2| / 2 / sum Y_truth "
-                "(the ground truth's own mean absolute deviation); Y = luminance\",\n  \"spheres\": [\n");
-    for (int k = 0; k < res->spheres; k++) {
-        const ss_render_sphere *s = &res->sphere[k];
-        fprintf(fp, "    {\"material\": \"%s\", \"roughness\": %.4f, \"pixels\": %lld, \"rel_l1\": %.6f, \"rel_mean\": %.6f, "
-                "\"truth_noise\": %.6f}%s\n",
-                ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1, s->rel_mean, s->truth_noise,
-                k + 1 < res->spheres ? "," : "");
+                "(the ground truth's own mean absolute deviation); Y = luminance\",\n");
+    /* "spheres" is the first lookup's, as a single-lookup run writes it; "lookups" has them all */
+    for (int l = 0; l < res->lookups; l++) {
+        if (l == 0)
+            fprintf(fp, "  \"spheres\": [\n");
+        else
+            fprintf(fp, "%s    {\"name\": \"%s\", \"spheres\": [\n", l == 1 ? "  \"lookups\": [\n" : "",
+                    ss_lookup_name(res->lookup[l]));
+        for (int k = 0; k < res->spheres; k++) {
+            const ss_render_sphere *s = &res->sphere[l][k];
+            fprintf(fp, "%s    {\"material\": \"%s\", \"roughness\": %.4f, \"pixels\": %lld, \"rel_l1\": %.6f, "
+                        "\"rel_mean\": %.6f, \"truth_noise\": %.6f}%s\n",
+                    l ? "    " : "", ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1, s->rel_mean,
+                    s->truth_noise, k + 1 < res->spheres ? "," : "");
+        }
+        if (l == 0)
+            fprintf(fp, "  ]%s\n", res->lookups > 1 ? "," : "");
+        else
+            fprintf(fp, "    ]}%s\n", l + 1 < res->lookups ? "," : "\n  ]");
     }
-    fprintf(fp, "  ]\n}\n");
+    fprintf(fp, "}\n");
     int bad = ferror(fp);
     if (fclose(fp) != 0)
         bad = 1;
@@ -168,6 +207,24 @@ int cmd_render(int argc, char **argv)
                 return CLI_USAGE;
             if (!parse_materials(v, &ro.materials)) {
                 cli_error("--materials: '%s' is not a comma list of metal, dielectric, sheen", v);
+                return CLI_USAGE;
+            }
+        } else if ((r = cli_opt(argc, argv, &i, "--lookup", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            if (!parse_lookups(v, &ro)) {
+                cli_error("--lookup: '%s' is not a comma list of distinct karis, filament, frostbite, hdrp, fitted", v);
+                return CLI_USAGE;
+            }
+        } else if ((r = cli_opt(argc, argv, &i, "--diffuse", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            if (strcmp(v, "sh") == 0)
+                ro.diffuse = SS_RENDER_DIFFUSE_SH;
+            else if (strcmp(v, "cube") == 0)
+                ro.diffuse = SS_RENDER_DIFFUSE_CUBE;
+            else {
+                cli_error("--diffuse: '%s' is not sh or cube", v);
                 return CLI_USAGE;
             }
         } else if (cli_flag(argv, i, "--sheen-at-normal")) {
@@ -244,25 +301,23 @@ int cmd_render(int argc, char **argv)
     int ok = !json || write_json(json, in, &set, &ro, &res, secs);
     printf("%s: split-sum | ground truth (%d + %d samples) | difference, truth source: %s (face %d)\n", out,
            ro.samples, ro.samples, set.source_is_ggx_level0 ? "ggx level 0" : "source", set.source.size);
-    printf("%-11s", "rel_l1");
-    for (int c = 0; c < res.cols; c++)
-        printf(" r=%-6.3f", (double)c / (res.cols - 1));
-    printf("\n");
-    for (int r = 0; r < res.rows; r++) {
-        printf("%-11s", ss_render_material_name(res.sphere[r * res.cols].material));
-        for (int c = 0; c < res.cols; c++)
-            printf(" %-8.4f", res.sphere[r * res.cols + c].rel_l1);
-        printf("\n");
-    }
-    for (int q = 0; q < 2; q++) {
-        printf("%s\n", q == 0 ? "rel_mean" : "truth_noise");
-        for (int r = 0; r < res.rows; r++) {
-            printf("%-11s", ss_render_material_name(res.sphere[r * res.cols].material));
-            for (int c = 0; c < res.cols; c++) {
-                const ss_render_sphere *sp = &res.sphere[r * res.cols + c];
-                printf(q == 0 ? " %+-8.4f" : " %-8.4f", q == 0 ? sp->rel_mean : sp->truth_noise);
-            }
+    for (int l = 0; l < res.lookups; l++) {
+        if (res.lookups > 1 || res.lookup[0] != SS_LOOKUP_KARIS)
+            printf("lookup: %s\n", ss_lookup_name(res.lookup[l]));
+        for (int q = 0; q < 3; q++) {
+            printf("%-11s", q == 0 ? "rel_l1" : q == 1 ? "rel_mean" : "truth_noise");
+            if (q == 0)
+                for (int c = 0; c < res.cols; c++)
+                    printf(" r=%-6.3f", (double)c / (res.cols - 1));
             printf("\n");
+            for (int r = 0; r < res.rows; r++) {
+                printf("%-11s", ss_render_material_name(res.sphere[l][r * res.cols].material));
+                for (int c = 0; c < res.cols; c++) {
+                    const ss_render_sphere *sp = &res.sphere[l][r * res.cols + c];
+                    printf(q == 1 ? " %+-8.4f" : " %-8.4f", q == 0 ? sp->rel_l1 : q == 1 ? sp->rel_mean : sp->truth_noise);
+                }
+                printf("\n");
+            }
         }
     }
     printf("time: %.2f s\n", secs);

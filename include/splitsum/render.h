@@ -4,10 +4,11 @@
  * by an orthographic camera looking along -Z (+Y up, view vector v = +Z for every pixel), the
  * environment behind them through a 90-degree pinhole. Each sphere pixel is shaded twice:
  *
- *   split-sum (what a real-time shader does, docs/shading.md):
- *     R = reflect(-v, n); lod from roughness by the LD cube's mapping; LD = trilinear(ggx, R, lod);
- *     FGD = bilinear(lut, (n.v, r)); specular = LD (f0 A + f90 B); diffuse = albedo E(n) / pi with
- *     E the SH irradiance; sheen = color LD_charlie(R, lod_c) S(n.v, r).
+ *   split-sum (what a real-time shader does, docs/shading.md), once per lookup (splitsum/lookup.h):
+ *     (dir, r_lod) = the lookup's fetch; lod = the LD cube's mapping of r_lod;
+ *     LD = trilinear(ggx, dir, lod); FGD = bilinear(lut, (n.v, r)); specular = LD (f0 A + f90 B);
+ *     diffuse = albedo E(n) / pi with E the SH irradiance (or albedo LD_lambert(n), the Lambert
+ *     irradiance cube, which stores E / pi); sheen = color LD_charlie(dir_c, lod_c) S(n.v, r).
  *   ground truth: Int L(l) f(v, l) (n.l) dl of the full BRDF f against the source environment
  *     (bilinear radiance at level 0), by multiple importance sampling (balance heuristic) of
  *     BRDF samples (GGX visible normals, Heitz 2018; cosine for diffuse; Charlie half vectors)
@@ -32,6 +33,7 @@
 #include "splitsum/error.h"
 #include "splitsum/image.h"
 #include "splitsum/io.h"
+#include "splitsum/lookup.h"
 #include "splitsum/lut.h"
 #include "splitsum/parallel.h"
 #include "splitsum/prefilter.h"
@@ -43,6 +45,10 @@ extern "C" {
 
 enum { SS_RENDER_METAL = 1, SS_RENDER_DIELECTRIC = 2, SS_RENDER_SHEEN = 4 };
 #define SS_RENDER_MAX_COLS 16
+#define SS_RENDER_MAX_LOOKUPS SS_LOOKUP_COUNT
+
+/* Where the dielectric's diffuse comes from. */
+typedef enum ss_render_diffuse { SS_RENDER_DIFFUSE_SH = 0, SS_RENDER_DIFFUSE_CUBE } ss_render_diffuse;
 
 /* The split-sum set a renderer samples, plus the source environment for the ground truth. */
 typedef struct ss_render_set {
@@ -51,6 +57,7 @@ typedef struct ss_render_set {
     ss_mapping ggx_mapping;
     ss_cubemap charlie;  /* Charlie LD chain (levels == 0: none) */
     ss_mapping charlie_mapping;
+    ss_cubemap lambert;  /* Lambert irradiance cube, E / pi (levels == 0: none) */
     ss_image lut;        /* FGD table */
     ss_lut_options lut_opt; /* layout, channels, x axis, endpoints, visibility of `lut` */
     ss_sh sh;            /* irradiance coefficients */
@@ -61,12 +68,13 @@ typedef struct ss_render_set {
 /* Builds the set in memory from an environment: the source's pyramid level of face size
  * `size` (<= 0: min(source, 64)) is the ground-truth source and is prefiltered with the default
  * GGX options; Charlie at min(size, 32); SH L2 irradiance with the automatic window; a
- * multiscatter + Charlie FGD table of lut_size (<= 0: 128): the same choices as `splitsum bake`. */
+ * multiscatter + Charlie FGD table of lut_size (<= 0: 128); a Lambert cube at min(size, 32) from
+ * the level of twice its size: the same choices as `splitsum bake`. */
 ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lut_size, int threads,
                                          const ss_executor *ex, ss_render_set *set, ss_error *err);
 
 /* Reads a folder written by `splitsum bake` (manifest.json, ggx.ktx2, charlie.ktx2, sh.json,
- * dfg.exr) and reloads the source named in the manifest (limits may be NULL). When it cannot be
+ * dfg.exr; lambert.ktx2 when present) and reloads the source named in the manifest (limits may be NULL). When it cannot be
  * loaded or its pyramid level does not match the GGX cube's level 0 (rel_l1 > 2 %, e.g. a bake
  * with --rotate), level 0 of ggx.ktx2 is used as the source. */
 ss_status ss_render_set_load_bake(const char *dir, const ss_limits *limits, ss_render_set *set, ss_error *err);
@@ -78,9 +86,11 @@ typedef struct ss_render_options {
     int cols;            /* roughness columns, 2 .. SS_RENDER_MAX_COLS (default 6) */
     unsigned materials;  /* SS_RENDER_* bits (default all three; sheen needs a Charlie cube) */
     int samples;         /* ground truth: BRDF samples = environment samples per pixel (default 256) */
-    int dominant_direction; /* 0: fetch GGX LD at R (default); 1: at normalize(mix(R, n, alpha^2)),
-                               Filament's getSpecularDominantDirection (off-specular shift) */
-    int sheen_at_normal;    /* 0: fetch Charlie LD at R (Khronos sample viewer, default); 1: at n */
+    ss_lookup lookup[SS_RENDER_MAX_LOOKUPS]; /* the lookups to render side by side, each once */
+    int lookups;            /* how many (0: one, karis, or filament when dominant_direction) */
+    int dominant_direction; /* 1 with lookups == 0: the filament lookup (the flag's older form) */
+    int sheen_at_normal;    /* the peers' sheen fetch: 0 at R (Khronos sample viewer, default); 1 at n */
+    ss_render_diffuse diffuse; /* dielectric diffuse: SH (default) or the Lambert cube */
     uint32_t seed;
     int threads;         /* <= 0: all CPUs */
     const ss_executor *executor;
@@ -100,9 +110,13 @@ typedef struct ss_render_sphere {
 
 typedef struct ss_render_result {
     int rows, cols, cell;
-    ss_image split, truth; /* linear RGBA, size x rows * cell; A = 1 on sphere pixels, 0 on the background */
+    int lookups;           /* panels: split[k] and sphere[k] are lookup[k]'s */
+    ss_lookup lookup[SS_RENDER_MAX_LOOKUPS];
+    ss_image split[SS_RENDER_MAX_LOOKUPS]; /* linear RGBA, size x rows * cell; A = 1 on sphere pixels,
+                                              0 on the background */
+    ss_image truth;        /* the same layout; one truth for every lookup */
     ss_image noise;        /* 1 channel: per-pixel |Y_half1 - Y_half2| / 2 of the ground truth */
-    ss_render_sphere sphere[3 * SS_RENDER_MAX_COLS];
+    ss_render_sphere sphere[SS_RENDER_MAX_LOOKUPS][3 * SS_RENDER_MAX_COLS];
     int spheres;           /* rows * cols, row-major */
 } ss_render_result;
 
@@ -112,7 +126,9 @@ void ss_render_result_free(ss_render_result *res);
 /* One PNG, three panels side by side with a 4-pixel black gap: split-sum, ground truth (both
  * linear * 2^exposure, tonemapped, sRGB as ss_save_preview), and the difference: on sphere
  * pixels the relative luminance error e = (Y_split - Y_truth) / Y_truth as red (e > 0) or blue
- * (e < 0) with intensity min(|e| / 0.25, 1) (full colour = 25 %), the background dark grey. */
+ * (e < 0) with intensity min(|e| / 0.25, 1) (full colour = 25 %), the background dark grey.
+ * With several lookups, one such strip per lookup, stacked top to bottom in their order with a
+ * 4-pixel gap. */
 ss_status ss_render_save_png(const char *path, const ss_render_result *res, float exposure, ss_tonemap tonemap,
                              ss_error *err);
 

@@ -50,6 +50,10 @@ ss_status ss_atomic_commit(ss_atomic_file *f, ss_error *err);
 /* Closes and removes the temporary. Safe to call after a failed commit. */
 void ss_atomic_abort(ss_atomic_file *f);
 
+/* A C identifier from `name` (or `fallback` when empty): other characters become '_', and a
+ * leading digit too. For the C-header writers. */
+void ss_c_identifier(const char *name, const char *fallback, char *out, size_t n);
+
 /* ---- half floats (IEEE 754 binary16, round to nearest even) ---- */
 uint16_t ss_float_to_half(float f);
 float ss_half_to_float(uint16_t h);

@@ -1,7 +1,6 @@
 /* The C-header form of a table: one array an engine can #include, with its layout in a comment. */
 #include "splitsum/lut.h"
 
-#include <ctype.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -14,12 +13,7 @@ ss_status ss_lut_write_header(const char *path, const ss_image *lut, const ss_lu
     if (!lut || !lut->data || lut->width < 1 || lut->height < 1 || lut->channels < 1 || lut->channels > 4)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: empty table", path);
     char ident[128];
-    size_t k = 0;
-    for (const char *p = name && *name ? name : "splitsum_dfg"; *p && k + 1 < sizeof ident; p++)
-        ident[k++] = (isalnum((unsigned char)*p) || *p == '_') ? *p : '_';
-    ident[k] = '\0';
-    if (isdigit((unsigned char)ident[0]))
-        ident[0] = '_';
+    ss_c_identifier(name, "splitsum_dfg", ident, sizeof ident);
     char json[1024];
     if (ss_lut_json(opt, json, sizeof json) < 0)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: table options do not describe a layout", path);

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "render/render_internal.h"
 
@@ -186,6 +187,12 @@ ss_status ss_render_set_load_bake(const char *dir, const ss_limits *limits, ss_r
         st = load_cube(dir, "ggx.ktx2", SS_LOBE_GGX, limits, &set->ggx, &set->ggx_mapping, err);
     if (st == SS_OK)
         st = load_cube(dir, "charlie.ktx2", SS_LOBE_CHARLIE, limits, &set->charlie, &set->charlie_mapping, err);
+    if (st == SS_OK) { /* optional: a bake folder need not have one */
+        char lp[4096];
+        ss_mapping lm;
+        if (join(lp, sizeof lp, dir, "lambert.ktx2") && access(lp, F_OK) == 0)
+            st = load_cube(dir, "lambert.ktx2", SS_LOBE_LAMBERT, limits, &set->lambert, &lm, err);
+    }
     if (st == SS_OK)
         st = load_sh(dir, &set->sh, err);
     if (st == SS_OK) {

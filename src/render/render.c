@@ -51,42 +51,43 @@ static void specular_ab(const render_job *j, const float t[4], double *a, double
 }
 
 /* The real-time shader: every lookup as a GPU would make it (render.h, docs/shading.md). */
-static void shade_split(const render_job *j, int kind, double r, const double n[3], float out[3])
+static void shade_split(const render_job *j, ss_lookup lookup, int kind, double r, const double n[3], float out[3])
 {
     const ss_render_set *s = j->set;
     rd_material m;
     rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
     double nv = n[2];
-    float refl[3] = {(float)(2.0 * nv * n[0]), (float)(2.0 * nv * n[1]), (float)(2.0 * nv * n[2] - 1.0)};
+    const float nf[3] = {(float)n[0], (float)n[1], (float)n[2]}, v[3] = {0.0f, 0.0f, 1.0f};
     double nvc = nv < 1e-4 ? 1e-4 : nv > 1.0 ? 1.0 : nv;
     float t[4], ld[4];
     rd_lut_sample(&s->lut, &s->lut_opt, nvc, r, t);
     double rgb[3] = {0, 0, 0};
+    ss_lookup_tap tap;
     if (kind == SS_RENDER_SHEEN) {
-        float nf[3] = {(float)n[0], (float)n[1], (float)n[2]};
-        ss_cubemap_sample_trilinear(&s->charlie, (float)rd_lod_from_roughness(s->charlie_mapping, r, s->charlie.levels),
-                                    j->opt->sheen_at_normal ? nf : refl, ld);
+        ss_lookup_eval(lookup, SS_LOOKUP_CHARLIE, nf, v, (float)r, &tap);
+        if (j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
+            memcpy(tap.dir, nf, sizeof tap.dir);
+        ss_cubemap_sample_trilinear(&s->charlie, (float)rd_lod_from_roughness(s->charlie_mapping, tap.r_lod, s->charlie.levels),
+                                    tap.dir, ld);
         for (int c = 0; c < 3; c++)
             rgb[c] = m.sheen[c] * ld[c] * t[j->lut_charlie];
     } else {
-        if (j->opt->dominant_direction) { /* Filament: mix(R, n, alpha^2), alpha = r^2 */
-            double a2 = r * r * r * r, d[3], len = 0.0;
-            for (int c = 0; c < 3; c++) {
-                d[c] = refl[c] + (n[c] - refl[c]) * a2;
-                len += d[c] * d[c];
-            }
-            len = sqrt(len);
-            for (int c = 0; c < 3; c++)
-                refl[c] = (float)(d[c] / len);
-        }
-        ss_cubemap_sample_trilinear(&s->ggx, (float)rd_lod_from_roughness(s->ggx_mapping, r, s->ggx.levels), refl, ld);
+        ss_lookup_eval(lookup, SS_LOOKUP_GGX, nf, v, (float)r, &tap);
+        ss_cubemap_sample_trilinear(&s->ggx, (float)rd_lod_from_roughness(s->ggx_mapping, tap.r_lod, s->ggx.levels), tap.dir, ld);
         double a, b;
         specular_ab(j, t, &a, &b);
         for (int c = 0; c < 3; c++)
             rgb[c] = ld[c] * (m.f0[c] * a + m.f90 * b);
         if (kind == SS_RENDER_DIELECTRIC) {
             double e[3];
-            ss_sh_eval(&s->sh, n, e);
+            if (j->opt->diffuse == SS_RENDER_DIFFUSE_CUBE) {
+                float irr[4];
+                ss_cubemap_sample_bilinear(&s->lambert, 0, nf, irr);
+                for (int c = 0; c < 3; c++)
+                    e[c] = M_PI * irr[c];
+            } else {
+                ss_sh_eval(&s->sh, n, e);
+            }
             for (int c = 0; c < 3; c++)
                 rgb[c] += m.albedo[c] * (e[c] > 0.0 ? e[c] : 0.0) / M_PI;
         }
@@ -134,11 +135,11 @@ static void shade_truth(const render_job *j, int kind, double r, const double n[
         if (ns == 0)
             continue;
         int count[2] = {nstrat == 2 ? (ns + 1) / 2 : ns, nstrat == 2 ? ns / 2 : 0};
-        rd_rng rng;
-        rd_rng_seed(&rng, j->opt->seed, pixel, (uint64_t)(2 * kind + hh));
+        ss_rng rng;
+        ss_rng_seed(&rng, j->opt->seed, pixel, (uint64_t)(2 * kind + hh));
         double *sum = half[hh];
         for (int i = 0; i < 2 * ns; i++) {
-            double u1 = rd_rng_uniform(&rng), u2 = rd_rng_uniform(&rng), u3 = rd_rng_uniform(&rng);
+            double u1 = ss_rng_uniform(&rng), u2 = ss_rng_uniform(&rng), u3 = ss_rng_uniform(&rng);
             double l[3], w[3], pe;
             if (i < ns) { /* BRDF strategies, in turn */
                 int st = nstrat == 2 ? (i & 1) : 0;
@@ -191,30 +192,67 @@ static void render_row(void *ctx, int y)
         int col = x / cell;
         double cx = ((x % cell) + 0.5) / cell * 2.0 - 1.0;
         double sx = cx / RD_SPHERE_RADIUS, sy = cy / RD_SPHERE_RADIUS, q = sx * sx + sy * sy;
-        float *ps = res->split.data + ((size_t)y * j->width + x) * 4;
-        float *pt = res->truth.data + ((size_t)y * j->width + x) * 4;
+        size_t px = ((size_t)y * j->width + x) * 4;
+        float *pt = res->truth.data + px;
         if (q >= 1.0) { /* background: a 90-degree pinhole over the panel */
             double d[3] = {(2.0 * (x + 0.5) / j->width - 1.0), -(2.0 * (y + 0.5) / j->height - 1.0) * j->height / j->width, -1.0};
             double li[3];
             radiance(&j->set->source, d, li);
             for (int c = 0; c < 3; c++)
-                ps[c] = pt[c] = (float)li[c];
-            ps[3] = pt[3] = 0.0f;
+                pt[c] = (float)li[c];
+            pt[3] = 0.0f;
+            for (int k = 0; k < res->lookups; k++)
+                memcpy(res->split[k].data + px, pt, 4 * sizeof *pt);
             continue;
         }
         double n[3] = {sx, -sy, sqrt(1.0 - q)};
         int kind = j->row_kind[row];
         double r = (double)col / (res->cols - 1);
-        shade_split(j, kind, r, n, ps);
+        for (int k = 0; k < res->lookups; k++) {
+            float *ps = res->split[k].data + px;
+            shade_split(j, res->lookup[k], kind, r, n, ps);
+            ps[3] = 1.0f;
+        }
         shade_truth(j, kind, r, n, (uint64_t)y * (uint64_t)j->width + (uint64_t)x, pt,
                     res->noise.data + (size_t)y * j->width + x);
-        ps[3] = pt[3] = 1.0f;
+        pt[3] = 1.0f;
     }
 }
 
 static double luminance(const float *p)
 {
     return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
+
+/* The per-sphere errors of lookup l, summed in pixel order (bit-identical for any thread count). */
+static void sphere_errors(ss_render_result *res, const int row_kind[3], int l)
+{
+    enum { N = 3 * SS_RENDER_MAX_COLS };
+    double sum_abs[N] = {0}, sum_s[N] = {0}, sum_t[N] = {0}, sum_n[N] = {0};
+    long long pixels[N] = {0};
+    int w = res->truth.width, h = res->truth.height;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            size_t i = ((size_t)y * w + x) * 4;
+            if (res->truth.data[i + 3] == 0.0f)
+                continue;
+            int k = (y / res->cell) * res->cols + x / res->cell;
+            double ys = luminance(res->split[l].data + i), yt = luminance(res->truth.data + i);
+            sum_abs[k] += fabs(ys - yt);
+            sum_s[k] += ys;
+            sum_t[k] += yt;
+            sum_n[k] += res->noise.data[(size_t)y * w + x];
+            pixels[k]++;
+        }
+    for (int k = 0; k < res->spheres; k++) {
+        ss_render_sphere *sp = &res->sphere[l][k];
+        sp->material = row_kind[k / res->cols];
+        sp->roughness = (double)(k % res->cols) / (res->cols - 1);
+        sp->pixels = pixels[k];
+        sp->rel_l1 = sum_t[k] > 0.0 ? sum_abs[k] / sum_t[k] : 0.0;
+        sp->rel_mean = sum_t[k] > 0.0 ? (sum_s[k] - sum_t[k]) / sum_t[k] : 0.0;
+        sp->truth_noise = sum_t[k] > 0.0 ? sum_n[k] / sum_t[k] : 0.0;
+    }
 }
 
 ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_render_result *res, ss_error *err)
@@ -242,6 +280,20 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
     }
     if (rows == 0)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: no materials selected");
+    if (opt->diffuse == SS_RENDER_DIFFUSE_CUBE && (opt->materials & SS_RENDER_DIELECTRIC) && !set->lambert.data)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: Lambert diffuse needs a Lambert irradiance cube");
+    if (opt->lookups < 0 || opt->lookups > SS_RENDER_MAX_LOOKUPS)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d lookups outside 0..%d", opt->lookups, SS_RENDER_MAX_LOOKUPS);
+    res->lookups = opt->lookups > 0 ? opt->lookups : 1;
+    res->lookup[0] = opt->dominant_direction ? SS_LOOKUP_FILAMENT : SS_LOOKUP_KARIS;
+    for (int k = 0; k < opt->lookups; k++) {
+        if ((unsigned)opt->lookup[k] >= SS_LOOKUP_COUNT)
+            return ss_error_set(err, SS_ERR_INVALID_ARG, "render: unknown lookup %d", (int)opt->lookup[k]);
+        for (int q = 0; q < k; q++)
+            if (opt->lookup[q] == opt->lookup[k])
+                return ss_error_set(err, SS_ERR_INVALID_ARG, "render: lookup %s named twice", ss_lookup_name(opt->lookup[k]));
+        res->lookup[k] = opt->lookup[k];
+    }
     j.lut_charlie = rd_lut_channel(&set->lut_opt, "charlie");
     j.lut_a = rd_lut_channel(&set->lut_opt, "A");
     j.lut_b = rd_lut_channel(&set->lut_opt, "B");
@@ -257,9 +309,9 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
     res->cell = opt->size / opt->cols;
     j.width = res->cell * res->cols;
     j.height = res->cell * rows;
-    ss_status st = ss_image_alloc(&res->split, j.width, j.height, 4, err);
-    if (st == SS_OK)
-        st = ss_image_alloc(&res->truth, j.width, j.height, 4, err);
+    ss_status st = ss_image_alloc(&res->truth, j.width, j.height, 4, err);
+    for (int k = 0; st == SS_OK && k < res->lookups; k++)
+        st = ss_image_alloc(&res->split[k], j.width, j.height, 4, err);
     if (st == SS_OK)
         st = ss_image_alloc(&res->noise, j.width, j.height, 1, err);
     rd_env env = {0};
@@ -274,28 +326,8 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
     rd_env_free(&env);
 
     res->spheres = rows * res->cols;
-    double sum_abs[3 * SS_RENDER_MAX_COLS] = {0}, sum_s[3 * SS_RENDER_MAX_COLS] = {0}, sum_t[3 * SS_RENDER_MAX_COLS] = {0}, sum_n[3 * SS_RENDER_MAX_COLS] = {0};
-    for (int y = 0; y < j.height; y++)
-        for (int x = 0; x < j.width; x++) {
-            size_t i = ((size_t)y * j.width + x) * 4;
-            if (res->split.data[i + 3] == 0.0f)
-                continue;
-            int k = (y / res->cell) * res->cols + x / res->cell;
-            double ys = luminance(res->split.data + i), yt = luminance(res->truth.data + i);
-            sum_abs[k] += fabs(ys - yt);
-            sum_s[k] += ys;
-            sum_t[k] += yt;
-            sum_n[k] += res->noise.data[(size_t)y * j.width + x];
-            res->sphere[k].pixels++;
-        }
-    for (int k = 0; k < res->spheres; k++) {
-        ss_render_sphere *sp = &res->sphere[k];
-        sp->material = j.row_kind[k / res->cols];
-        sp->roughness = (double)(k % res->cols) / (res->cols - 1);
-        sp->rel_l1 = sum_t[k] > 0.0 ? sum_abs[k] / sum_t[k] : 0.0;
-        sp->rel_mean = sum_t[k] > 0.0 ? (sum_s[k] - sum_t[k]) / sum_t[k] : 0.0;
-        sp->truth_noise = sum_t[k] > 0.0 ? sum_n[k] / sum_t[k] : 0.0;
-    }
+    for (int l = 0; l < res->lookups; l++)
+        sphere_errors(res, j.row_kind, l);
     return SS_OK;
 }
 
@@ -303,7 +335,8 @@ void ss_render_result_free(ss_render_result *res)
 {
     if (!res)
         return;
-    ss_image_free(&res->split);
+    for (int k = 0; k < SS_RENDER_MAX_LOOKUPS; k++)
+        ss_image_free(&res->split[k]);
     ss_image_free(&res->truth);
     ss_image_free(&res->noise);
 }

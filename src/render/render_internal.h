@@ -1,5 +1,5 @@
-/* Internal interface of src/render: the BRDFs of the ground truth, the environment sampler,
- * the per-pixel random numbers, the shader-side lookups and a small JSON scanner for bakes. */
+/* Internal interface of src/render: the environment sampler, the shader-side lookups,
+ * the per-pixel random numbers (src/core/rng.h) and a small JSON scanner for bakes (the BRDFs are in src/brdf). */
 #ifndef SS_RENDER_INTERNAL_H
 #define SS_RENDER_INTERNAL_H
 
@@ -7,38 +7,8 @@
 #include <stdint.h>
 
 #include "splitsum/render.h"
-
-/* ---- per-pixel random numbers: splitmix64 (Steele, Lea & Flood 2014) ---- */
-typedef struct rd_rng {
-    uint64_t s;
-} rd_rng;
-
-void rd_rng_seed(rd_rng *r, uint32_t seed, uint64_t a, uint64_t b);
-double rd_rng_uniform(rd_rng *r); /* [0, 1), 53 bits */
-
-/* ---- BRDFs in the local frame of the normal (n = +z), v and l unit, v.z > 0 ---- */
-typedef struct rd_material {
-    int kind;              /* SS_RENDER_* */
-    double alpha;          /* GGX alpha (floored) or Charlie alpha (floored) */
-    double f0[3], f90;     /* specular (metal, dielectric) */
-    double albedo[3];      /* dielectric diffuse */
-    double sheen[3];       /* sheen colour */
-    ss_charlie_visibility vis;
-} rd_material;
-
-/* The fixed material parameters of render.h for a row kind and perceptual roughness. */
-void rd_material_init(rd_material *m, int kind, double roughness, ss_charlie_visibility vis);
-
-/* f(v, l) (n.l) per channel (0 when l.z <= 0). */
-void rd_brdf_cos(const rd_material *m, const double v[3], const double l[3], double out[3]);
-
-/* BRDF sampling strategies: 0 = the specular lobe (GGX visible normals / Charlie half
- * vectors), 1 = cosine (diffuse and sheen only). rd_strategy_count: 1 or 2. */
-int rd_strategy_count(const rd_material *m);
-/* Samples strategy s; returns 0 when the direction falls below the horizon (a wasted sample). */
-int rd_brdf_sample(const rd_material *m, int s, const double v[3], double u1, double u2, double l[3]);
-/* Solid-angle density of strategy s at l (0 below the horizon). */
-double rd_brdf_pdf(const rd_material *m, int s, const double v[3], const double l[3]);
+#include "brdf/brdf.h"
+#include "core/rng.h"
 
 /* ---- environment importance sampling over the texels of level 0 ---- */
 typedef struct rd_env {

@@ -11,6 +11,7 @@ void ss_render_set_free(ss_render_set *set)
     ss_cubemap_free(&set->source);
     ss_cubemap_free(&set->ggx);
     ss_cubemap_free(&set->charlie);
+    ss_cubemap_free(&set->lambert);
     ss_image_free(&set->lut);
     memset(set, 0, sizeof *set);
 }
@@ -43,6 +44,22 @@ ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lu
             po.size = small.size;
             st = ss_prefilter(&small, &po, &set->charlie, err);
             set->charlie_mapping = po.mapping;
+            ss_cubemap_free(&small);
+        }
+    }
+    if (st == SS_OK) { /* Lambert irradiance, one level, from the level of twice its size (as bake) */
+        ss_cubemap small = {0};
+        int ls = set->source.size < 32 ? set->source.size : 32;
+        st = ss_cubemap_from_level(&set->source, 2 * ls, &small, err);
+        if (st == SS_OK) {
+            ss_prefilter_options lp;
+            ss_prefilter_options_default(&lp);
+            lp.threads = threads;
+            lp.executor = ex;
+            lp.lobe = SS_LOBE_LAMBERT;
+            lp.size = ls < small.size ? ls : small.size;
+            lp.levels = 1;
+            st = ss_prefilter(&small, &lp, &set->lambert, err);
             ss_cubemap_free(&small);
         }
     }

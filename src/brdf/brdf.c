@@ -8,7 +8,8 @@
  * inverting the CDF sin^(2 + 1/a) of sin(theta_h). */
 #include <math.h>
 
-#include "render/render_internal.h"
+#include "brdf/brdf.h"
+#include "splitsum/render.h"
 
 /* The floors keep the densities finite: GGX at alpha 1e-4 is a mirror far below any texel, and
  * Charlie is floored where the FGD table floors it (src/lut/fgd.c): the table is the BRDF the

@@ -1,0 +1,92 @@
+/* splitsum/lookup.h - where a real-time shader reads the prefiltered (LD) cube.
+ *
+ * The LD cube holds the environment convolved with the lobe of n = v = R (Karis 2013). For a
+ * real view v the true lobe is clipped by the horizon and leans towards n (GGX) or lies on the
+ * view side of n (Charlie sheen), so the shader must choose a fetch direction and a level. A
+ * lookup maps (n, v, perceptual roughness r) to that choice; the split-sum result is then
+ *     specular = LD(dir, lod(r_lod)) * FGD(n.v, r)
+ * with lod() the LD cube's roughness-per-level mapping (ss_mapping) and FGD the pre-integrated
+ * table. Every lookup keeps the white furnace exact (a constant environment gives LD = const).
+ *
+ * Conventions: n, v unit vectors in world space with n.v > 0; R = reflect(-v, n) = 2 (n.v) n - v;
+ * alpha = r^2; mix(a, b, t) = a + t (b - a); directions are normalised.
+ *   karis      dir = R, r_lod = r                                      (Karis 2013, glTF viewers)
+ *   filament   dir = mix(R, n, alpha^2), r_lod = r                     (Filament's
+ *              getSpecularDominantDirection)
+ *   frostbite  s = 1 - alpha, t = s (sqrt(s) + alpha), dir = mix(n, R, t), r_lod = r
+ *              (Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", listing 22)
+ *   hdrp       a = 1 - alpha, t = (sqrt(a) + alpha) saturate(a^2 + a (n.v)^2), dir = mix(n, R, t),
+ *              r_lod = r (HDRP's GetSpecularDominantDir)
+ *   fitted     (t, r_lod) = bilinear fetch of the fitted table at (n.v, r), dir = mix(n, R, t):
+ *              t < 0 leans to the view side of n, as sheen needs. The table was fitted to
+ *              minimise the shaded error against the exact integral of the BRDF over generated
+ *              environments (docs/render.md, tools/fit_lookup.c).
+ * For Charlie sheen the peers' lookups read the Charlie cube at R (the Khronos sample viewer);
+ * only the fitted lookup has its own sheen table.
+ *
+ * The fitted table: SS_LOOKUP_TABLE_SIZE x SS_LOOKUP_TABLE_SIZE texels, 4 floats each:
+ *     (t_ggx, r_lod_ggx, t_charlie, r_lod_charlie)
+ * texel (i, j) at n.v = i / (N - 1) (column, x), r = j / (N - 1) (row, y): sample it bilinearly
+ * with clamp-to-edge at uv = (x (N - 1) + 0.5) / N ("endpoints" axes, as splitsum's FGD tables).
+ */
+#ifndef SPLITSUM_LOOKUP_H
+#define SPLITSUM_LOOKUP_H
+
+#include <stddef.h>
+
+#include "splitsum/error.h"
+#include "splitsum/image.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum ss_lookup {
+    SS_LOOKUP_KARIS = 0,
+    SS_LOOKUP_FILAMENT,
+    SS_LOOKUP_FROSTBITE,
+    SS_LOOKUP_HDRP,
+    SS_LOOKUP_FITTED,
+    SS_LOOKUP_COUNT
+} ss_lookup;
+
+#define SS_LOOKUP_TABLE_SIZE 32
+
+/* Which LD cube a lookup is for. */
+typedef enum ss_lookup_lobe { SS_LOOKUP_GGX = 0, SS_LOOKUP_CHARLIE = 1 } ss_lookup_lobe;
+
+/* One LD fetch: unit direction, the perceptual roughness whose level to read, and its weight. */
+typedef struct ss_lookup_tap {
+    float dir[3];
+    float r_lod;
+    float weight;
+} ss_lookup_tap;
+
+/* The fetch of lookup `kind` for lobe `lobe` at (n, v, r). Returns the number of taps written
+ * to `tap` (1; the weights sum to 1). */
+int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, const float n[3], const float v[3], float r, ss_lookup_tap *tap);
+
+/* The committed fitted table (layout above): SS_LOOKUP_TABLE_SIZE^2 * 4 floats. */
+const float *ss_lookup_fitted_table(void);
+
+/* Bilinear fetch of the fitted table at (n.v, r), clamped to [0, 1]: out = 4 channels. */
+void ss_lookup_fitted_sample(float nov, float r, float out[4]);
+
+/* The fitted table as a 4-channel image (row 0 = r = 0), for KTX2 / EXR output. */
+ss_status ss_lookup_table_image(ss_image *out, ss_error *err);
+
+/* The table's description, stored as KTX2 key "splitsum.lookup" and in a bake's manifest:
+ * axes, channels and how a shader uses them. Returns the length, -1 if it does not fit. */
+int ss_lookup_json(char *buf, size_t n);
+
+/* The table as a C header: `static const float NAME[32 * 32 * 4]` with the layout in a comment. */
+ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *err);
+
+const char *ss_lookup_name(ss_lookup kind);
+/* -1 when `s` names no lookup. */
+int ss_parse_lookup(const char *s);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,86 @@
+/* The lookup fitter (internal): a training set of environments that splitsum generates itself,
+ * the exact shaded integral of a lobe against them, and the per-cell fit of the fetch direction
+ * and level that minimises the shaded error (docs/render.md, "The fitted lookup").
+ *
+ * Nothing here reads a file: the maps in ../shared/data are for checking only. */
+#ifndef SS_LOOKUP_FIT_H
+#define SS_LOOKUP_FIT_H
+
+#include "splitsum/cubemap.h"
+#include "splitsum/error.h"
+#include "splitsum/lookup.h"
+#include "splitsum/lut.h"
+#include "splitsum/parallel.h"
+
+#define LK_MAX_CAPS 3
+#define LK_SH_BANDS 5 /* log-radiance modulation up to l = 4 */
+
+/* A spherical cap of constant radiance: a sun, a lamp, a window or a softbox. */
+typedef struct lk_cap {
+    double dir[3];
+    double cos_radius;
+    double radiance;
+} lk_cap;
+
+/* A monochrome environment: smooth(d) = base exp(sum a_lm Y_lm(d)) hz(d) plus caps, where
+ * hz(d) = ground + (sky - ground) smoothstep(-w, w, d.y) is a soft horizon (sky = ground = 1:
+ * none). `ggx` is its LD chain (linear mapping, full chain), `charlie` its Charlie chain. */
+typedef struct lk_env {
+    int family;
+    double base, sky, ground, horizon_width;
+    double sh[LK_SH_BANDS * LK_SH_BANDS];
+    lk_cap cap[LK_MAX_CAPS];
+    int caps;
+    double mean; /* mean radiance over the sphere (of the rasterised cube) */
+    ss_cubemap ggx, charlie;
+} lk_env;
+
+typedef struct lk_fit_options {
+    int envs;          /* training environments (default 16) */
+    int rotations;     /* world orientations of the shading frame per environment (default 48) */
+    int ggx_size;      /* face width of the GGX LD chains (default 256, the size the docs' tables bake) */
+    int charlie_size;  /* face width of the Charlie LD chains (default 32, as bake makes them) */
+    int points;        /* quadrature points per strategy along a side: points^2 (default 24) */
+    ss_charlie_visibility vis;
+    int threads;
+    const ss_executor *executor;
+} lk_fit_options;
+
+typedef struct lk_training {
+    lk_fit_options opt;
+    lk_env *env;
+    double (*rot)[9]; /* opt.rotations row-major rotation matrices (local -> world) */
+} lk_training;
+
+void lk_fit_options_default(lk_fit_options *o);
+
+/* Generates the environments (deterministic), rasterises and prefilters them. */
+ss_status lk_training_build(const lk_fit_options *o, lk_training *tr, ss_error *err);
+void lk_training_free(lk_training *tr);
+
+/* The smooth part of an environment's radiance (caps excluded) in unit direction d. */
+double lk_env_smooth(const lk_env *e, const double d[3]);
+
+/* Result of one table cell: the fetch (t of mix(n, R, t) and the roughness whose level to read)
+ * and the weighted mean absolute error relative to the environments' means, fitted and karis. */
+typedef struct lk_cell {
+    float t, r_lod;
+    double err, err_karis;
+} lk_cell;
+
+/* Fits one cell alone: lobe at (n.v, r), from a coarse grid over the whole range. */
+void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, lk_cell *out);
+
+/* Fits row `row` of the table (r = lk_grid_r(row)) into cells[SS_LOOKUP_TABLE_SIZE], as
+ * lk_fit_table does: from n.v = 1 down, each cell starting at its neighbour's solution. */
+void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int row, lk_cell *cells);
+
+/* Fits the whole table (layout of splitsum/lookup.h) into `table`; `cells` (may be NULL) gets
+ * SS_LOOKUP_TABLE_SIZE^2 * 2 results, GGX then Charlie. Bit-identical for any thread count. */
+void lk_fit_table(const lk_training *tr, float *table, lk_cell *cells);
+
+/* The table grid: n.v and r of texel index i (the n.v = 0 column is fitted at a small n.v). */
+double lk_grid_nov(int i);
+double lk_grid_r(int j);
+
+#endif

@@ -1,0 +1,104 @@
+/* The LD fetch of every lookup (formulas and their sources in splitsum/lookup.h). */
+#include <math.h>
+#include <string.h>
+
+#include "lookup/lookup_table.h"
+#include "splitsum/lookup.h"
+
+static const char *const lookup_names[SS_LOOKUP_COUNT] = {"karis", "filament", "frostbite", "hdrp", "fitted"};
+
+const char *ss_lookup_name(ss_lookup kind)
+{
+    return (unsigned)kind < SS_LOOKUP_COUNT ? lookup_names[kind] : "unknown";
+}
+
+int ss_parse_lookup(const char *s)
+{
+    for (int k = 0; k < SS_LOOKUP_COUNT; k++)
+        if (strcmp(s, lookup_names[k]) == 0)
+            return k;
+    return -1;
+}
+
+const float *ss_lookup_fitted_table(void)
+{
+    return ss_lookup_table_data;
+}
+
+void ss_lookup_fitted_sample(float nov, float r, float out[4])
+{
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    float x = (nov < 0.0f ? 0.0f : nov > 1.0f ? 1.0f : nov) * (float)(n - 1);
+    float y = (r < 0.0f ? 0.0f : r > 1.0f ? 1.0f : r) * (float)(n - 1);
+    int i0 = (int)x, j0 = (int)y;
+    if (i0 > n - 2)
+        i0 = n - 2;
+    if (j0 > n - 2)
+        j0 = n - 2;
+    float fx = x - (float)i0, fy = y - (float)j0;
+    const float *p00 = ss_lookup_table_data + ((size_t)j0 * n + i0) * 4, *p10 = p00 + 4;
+    const float *p01 = p00 + (size_t)n * 4, *p11 = p01 + 4;
+    for (int c = 0; c < 4; c++) {
+        float top = p00[c] + fx * (p10[c] - p00[c]), bot = p01[c] + fx * (p11[c] - p01[c]);
+        out[c] = top + fy * (bot - top);
+    }
+}
+
+/* normalize((1 - t) a + t b) */
+static void mix_dir(const float a[3], const float b[3], float t, float out[3])
+{
+    float d[3], len = 0.0f;
+    for (int c = 0; c < 3; c++) {
+        d[c] = a[c] + t * (b[c] - a[c]);
+        len += d[c] * d[c];
+    }
+    len = len > 0.0f ? 1.0f / sqrtf(len) : 0.0f;
+    for (int c = 0; c < 3; c++)
+        out[c] = d[c] * len;
+}
+
+static float saturate(float x)
+{
+    return x < 0.0f ? 0.0f : x > 1.0f ? 1.0f : x;
+}
+
+int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, const float n[3], const float v[3], float r, ss_lookup_tap *tap)
+{
+    float nv = n[0] * v[0] + n[1] * v[1] + n[2] * v[2];
+    float refl[3];
+    for (int c = 0; c < 3; c++)
+        refl[c] = 2.0f * nv * n[c] - v[c];
+    float alpha = r * r;
+    tap->r_lod = r;
+    tap->weight = 1.0f;
+    if (lobe == SS_LOOKUP_CHARLIE && kind != SS_LOOKUP_FITTED)
+        kind = SS_LOOKUP_KARIS;
+    switch (kind) {
+    case SS_LOOKUP_FILAMENT:
+        mix_dir(refl, n, alpha * alpha, tap->dir);
+        break;
+    case SS_LOOKUP_FROSTBITE: {
+        float s = 1.0f - alpha;
+        mix_dir(n, refl, s * (sqrtf(s) + alpha), tap->dir);
+        break;
+    }
+    case SS_LOOKUP_HDRP: {
+        float a = 1.0f - alpha;
+        mix_dir(n, refl, (sqrtf(a) + alpha) * saturate(a * a + a * nv * nv), tap->dir);
+        break;
+    }
+    case SS_LOOKUP_FITTED: {
+        float t[4];
+        ss_lookup_fitted_sample(nv, r, t);
+        int k = lobe == SS_LOOKUP_CHARLIE ? 2 : 0;
+        mix_dir(n, refl, t[k], tap->dir);
+        tap->r_lod = saturate(t[k + 1]);
+        break;
+    }
+    case SS_LOOKUP_KARIS:
+    default:
+        mix_dir(refl, refl, 0.0f, tap->dir);
+        break;
+    }
+    return 1;
+}

@@ -1,0 +1,10 @@
+/* The fitted lookup table (layout in splitsum/lookup.h). lookup_table.c is written by
+ * tools/fit_lookup.c and regenerates bit for bit (tests/test_lookup.c). Internal header. */
+#ifndef SS_LOOKUP_TABLE_H
+#define SS_LOOKUP_TABLE_H
+
+#include "splitsum/lookup.h"
+
+extern const float ss_lookup_table_data[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
+
+#endif

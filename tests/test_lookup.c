@@ -1,0 +1,221 @@
+/* The lookups (splitsum/lookup.h): the peers' formulas at their known limits, the white furnace
+ * for every lookup, the fitted table regenerated bit for bit from the fitter, and the fitted
+ * lookup measured against karis and filament on an environment outside its training set. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lookup/fit.h"
+#include "splitsum/io.h"
+#include "splitsum/lookup.h"
+#include "splitsum/render.h"
+#include "testutil.h"
+
+static double dot3(const float a[3], const float b[3])
+{
+    return (double)a[0] * b[0] + (double)a[1] * b[1] + (double)a[2] * b[2];
+}
+
+static void test_formulas(void)
+{
+    const float v[3] = {0.0f, 0.0f, 1.0f};
+    const float n[3] = {0.6f, 0.0f, 0.8f}; /* n.v = 0.8 */
+    const float refl[3] = {2.0f * 0.8f * 0.6f, 0.0f, 2.0f * 0.8f * 0.8f - 1.0f};
+    CHECK(ss_parse_lookup("fitted") == SS_LOOKUP_FITTED && ss_parse_lookup("nope") == -1);
+    for (int k = 0; k < SS_LOOKUP_COUNT; k++) {
+        CHECK(ss_parse_lookup(ss_lookup_name((ss_lookup)k)) == k);
+        for (int lobe = 0; lobe < 2; lobe++)
+            for (int ri = 0; ri <= 4; ri++) {
+                ss_lookup_tap t;
+                float r = 0.25f * (float)ri;
+                CHECK(ss_lookup_eval((ss_lookup)k, (ss_lookup_lobe)lobe, n, v, r, &t) == 1);
+                CHECK_NEAR(dot3(t.dir, t.dir), 1.0, 1e-5);
+                CHECK(t.weight == 1.0f && t.r_lod >= 0.0f && t.r_lod <= 1.0f);
+                /* every lookup fetches between the view side and R, in the plane of incidence */
+                CHECK_NEAR(t.dir[1], 0.0, 1e-6);
+                if (r == 0.0f) /* a mirror reads R at level 0 whatever the lookup */
+                    CHECK_MSG(dot3(t.dir, refl) > 0.9999 && t.r_lod == 0.0f, "%s lobe %d", ss_lookup_name((ss_lookup)k), lobe);
+            }
+    }
+    ss_lookup_tap t;
+    ss_lookup_eval(SS_LOOKUP_KARIS, SS_LOOKUP_GGX, n, v, 0.7f, &t);
+    CHECK(dot3(t.dir, refl) > 0.99999 && t.r_lod == 0.7f);
+    /* at alpha = 1 the dominant-direction family reads n */
+    for (int k = SS_LOOKUP_FILAMENT; k <= SS_LOOKUP_HDRP; k++) {
+        ss_lookup_eval((ss_lookup)k, SS_LOOKUP_GGX, n, v, 1.0f, &t);
+        CHECK_MSG(dot3(t.dir, n) > 0.99999, "%s", ss_lookup_name((ss_lookup)k));
+    }
+    /* at r = 0.5 (alpha 0.25): Filament mix(R, n, 1/16); Frostbite t = 0.75 (sqrt(0.75) + 0.25) */
+    float d[3], len = 0.0f;
+    for (int c = 0; c < 3; c++) {
+        d[c] = refl[c] + (n[c] - refl[c]) / 16.0f;
+        len += d[c] * d[c];
+    }
+    ss_lookup_eval(SS_LOOKUP_FILAMENT, SS_LOOKUP_GGX, n, v, 0.5f, &t);
+    CHECK_NEAR(dot3(t.dir, d) / sqrt(len), 1.0, 1e-6);
+    double tf = 0.75 * (sqrt(0.75) + 0.25);
+    len = 0.0f;
+    for (int c = 0; c < 3; c++) {
+        d[c] = (float)(n[c] + tf * (refl[c] - n[c]));
+        len += d[c] * d[c];
+    }
+    ss_lookup_eval(SS_LOOKUP_FROSTBITE, SS_LOOKUP_GGX, n, v, 0.5f, &t);
+    CHECK_NEAR(dot3(t.dir, d) / sqrt(len), 1.0, 1e-6);
+    /* the peers' sheen is the Khronos viewer's: R */
+    ss_lookup_eval(SS_LOOKUP_HDRP, SS_LOOKUP_CHARLIE, n, v, 0.6f, &t);
+    CHECK(dot3(t.dir, refl) > 0.99999);
+    /* the fitted table is finite, its directions lean from R towards n for rough GGX, and it is
+     * karis at r = 0 */
+    const float *tab = ss_lookup_fitted_table();
+    const int N = SS_LOOKUP_TABLE_SIZE;
+    for (int i = 0; i < N * N * 4; i++)
+        CHECK(isfinite(tab[i]));
+    for (int i = 0; i < N; i++)
+        CHECK(tab[i * 4] == 1.0f && tab[i * 4 + 1] == 0.0f);
+    float s[4];
+    ss_lookup_fitted_sample(0.2f, 0.8f, s);
+    CHECK_MSG(s[0] > 0.0f && s[0] < 0.8f, "t_ggx(0.2, 0.8) = %g", (double)s[0]);
+}
+
+static void fill_constant(ss_cubemap *cm, float value)
+{
+    for (size_t i = 0; i < (size_t)6 * cm->size * cm->size; i++)
+        cm->level[0][4 * i] = cm->level[0][4 * i + 1] = cm->level[0][4 * i + 2] = value;
+}
+
+static int render_all(const ss_cubemap *env, int size, int samples, unsigned materials, ss_render_result *res)
+{
+    ss_error err;
+    ss_error_clear(&err);
+    ss_render_set set;
+    if (ss_render_set_from_environment(env, env->size, 32, 0, NULL, &set, &err) != SS_OK) {
+        fprintf(stderr, "render set: %s\n", err.message);
+        return 0;
+    }
+    ss_render_options ro;
+    ss_render_options_default(&ro);
+    ro.size = size;
+    ro.samples = samples;
+    ro.materials = materials;
+    ro.lookups = SS_LOOKUP_COUNT;
+    for (int k = 0; k < SS_LOOKUP_COUNT; k++)
+        ro.lookup[k] = (ss_lookup)k;
+    ss_status st = ss_render(&set, &ro, res, &err);
+    if (st != SS_OK)
+        fprintf(stderr, "render: %s\n", err.message);
+    ss_render_set_free(&set);
+    return st == SS_OK;
+}
+
+static void test_furnace(int small)
+{
+    ss_cubemap env;
+    ss_error err;
+    if (ss_cubemap_alloc(&env, 8, 1, &err) != SS_OK) {
+        CHECK(0);
+        return;
+    }
+    fill_constant(&env, 1.0f);
+    ss_render_result res;
+    if (!render_all(&env, small ? 48 : 96, small ? 64 : 256, SS_RENDER_METAL | SS_RENDER_DIELECTRIC | SS_RENDER_SHEEN, &res)) {
+        CHECK(0);
+        ss_cubemap_free(&env);
+        return;
+    }
+    /* LD of a constant is that constant wherever it is read: every lookup shades the same */
+    for (int k = 1; k < res.lookups; k++)
+        for (int s = 0; s < res.spheres; s++)
+            CHECK_MSG(fabs(res.sphere[k][s].rel_mean - res.sphere[0][s].rel_mean) < 1e-6, "%s sphere %d",
+                      ss_lookup_name(res.lookup[k]), s);
+    for (int s = 0; s < res.spheres; s++) {
+        const ss_render_sphere *sp = &res.sphere[SS_LOOKUP_FITTED][s];
+        if (sp->material == SS_RENDER_SHEEN && sp->roughness == 0.0)
+            continue;
+        CHECK_MSG(fabs(sp->rel_mean) < 0.01 + 0.5 * sp->truth_noise, "furnace %s r=%.2f rel_mean %.4f noise %.4f",
+                  ss_render_material_name(sp->material), sp->roughness, sp->rel_mean, sp->truth_noise);
+    }
+    ss_render_result_free(&res);
+    ss_cubemap_free(&env);
+}
+
+/* An environment outside the training set: the built-in sky (a real-size sun over a sky
+ * gradient and a dark ground). */
+static void test_beats_peers(int small)
+{
+    ss_cubemap sky;
+    ss_error err;
+    ss_error_clear(&err);
+    if (ss_builtin_sky(small ? 16 : 32, &sky, &err) != SS_OK) {
+        CHECK_MSG(0, "%s", err.message);
+        return;
+    }
+    ss_render_result res;
+    if (!render_all(&sky, small ? 96 : 144, small ? 96 : 384, SS_RENDER_METAL | SS_RENDER_SHEEN, &res)) {
+        CHECK(0);
+        ss_cubemap_free(&sky);
+        return;
+    }
+    double l1[SS_LOOKUP_COUNT][2] = {{0}};
+    for (int k = 0; k < res.lookups; k++)
+        for (int s = 0; s < res.spheres; s++) {
+            const ss_render_sphere *sp = &res.sphere[k][s];
+            int row = sp->material == SS_RENDER_SHEEN;
+            if (sp->roughness >= (row ? 0.35 : 0.55))
+                l1[res.lookup[k]][row] += sp->rel_l1;
+        }
+    printf("sum of rel_l1 (metal r >= 0.6 | sheen r >= 0.4):");
+    for (int k = 0; k < SS_LOOKUP_COUNT; k++)
+        printf(" %s %.3f | %.3f", ss_lookup_name((ss_lookup)k), l1[k][0], l1[k][1]);
+    printf("\n");
+    CHECK(l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_KARIS][0] && l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_FILAMENT][0]);
+    CHECK(l1[SS_LOOKUP_FITTED][1] < 0.8 * l1[SS_LOOKUP_KARIS][1]);
+    ss_render_result_free(&res);
+    ss_cubemap_free(&sky);
+}
+
+/* Two rows of the committed table, refitted: the same bits. */
+static void test_regenerate(void)
+{
+    lk_fit_options o;
+    lk_fit_options_default(&o);
+    lk_training tr;
+    ss_error err;
+    ss_error_clear(&err);
+    if (lk_training_build(&o, &tr, &err) != SS_OK) {
+        CHECK_MSG(0, "%s", err.message);
+        return;
+    }
+    const float *tab = ss_lookup_fitted_table();
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    const int rows[2] = {24, 13};
+    for (int lobe = 0; lobe < 2; lobe++) {
+        lk_cell c[SS_LOOKUP_TABLE_SIZE];
+        int row = rows[lobe], same = 1;
+        lk_fit_row(&tr, (ss_lookup_lobe)lobe, row, c);
+        for (int i = 0; i < n; i++) {
+            const float *p = tab + ((size_t)row * n + i) * 4 + 2 * lobe;
+            if (memcmp(&p[0], &c[i].t, sizeof(float)) != 0 || memcmp(&p[1], &c[i].r_lod, sizeof(float)) != 0) {
+                fprintf(stderr, "lobe %d row %d col %d: table %a %a, refit %a %a\n", lobe, row, i, (double)p[0],
+                        (double)p[1], (double)c[i].t, (double)c[i].r_lod);
+                same = 0;
+            }
+            /* and the fit is an improvement on karis on its own training set */
+            CHECK(c[i].err <= c[i].err_karis + 1e-12);
+        }
+        CHECK_MSG(same, "%s row %d does not regenerate bit for bit", lobe ? "charlie" : "ggx", row);
+    }
+    lk_training_free(&tr);
+}
+
+int main(void)
+{
+    int small = getenv("SS_SANITIZED") != NULL;
+    test_formulas();
+    test_furnace(small);
+    test_beats_peers(small);
+    if (getenv("SS_VALGRIND"))
+        printf("test_lookup: the bit-for-bit refit is left out under valgrind (SS_VALGRIND)\n");
+    else
+        test_regenerate();
+    return test_finish("test_lookup");
+}

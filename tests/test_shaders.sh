@@ -1,0 +1,39 @@
+#!/bin/bash
+# The shader code splitsum ships (src/lookup/shaders) compiles: the GLSL to SPIR-V and the HLSL
+# through glslang's HLSL front end, each inside a small compute shader that binds what it reads.
+# (tests/test_shader_lookup.c runs the same GLSL as C against the library.)
+set -u
+: "${SS_SOURCE_DIR:?}" "${SS_TEST_TMP:?}"
+command -v glslangValidator > /dev/null || { echo "test_shaders: glslangValidator (Debian glslang-tools) not found; skipped"; exit 77; }
+out="$SS_TEST_TMP/test_shaders"
+rm -rf "$out" && mkdir -p "$out"
+fail=0
+sh="$SS_SOURCE_DIR/src/lookup/shaders"
+{
+  echo '#version 450'
+  echo 'layout(binding = 0) uniform sampler2D splitsumLookup;'
+  cat "$sh/lookup.glsl"
+  echo 'layout(local_size_x = 1) in;'
+  echo 'layout(std430, binding = 1) buffer Out { vec4 o[]; };'
+  echo 'void main() { vec3 n = vec3(0.6, 0.0, 0.8); vec3 R = reflect(vec3(0.0, 0.0, -1.0), n);'
+  echo '  o[0] = splitsumLookup1(n, R, 0.8, 0.5, 0); o[1] = splitsumLookup1(n, R, 0.8, 0.5, 1); }'
+} > "$out/lookup.comp"
+if ! glslangValidator -V "$out/lookup.comp" -o "$out/lookup.spv" > "$out/glsl.log" 2>&1; then
+  echo "FAIL: lookup.glsl does not compile"; cat "$out/glsl.log"; fail=1
+fi
+{
+  echo 'Texture2D SplitsumLookup : register(t0);'
+  echo 'SamplerState LinearClamp : register(s0);'
+  cat "$sh/lookup.hlsl"
+  echo 'RWStructuredBuffer<float4> Out : register(u0);'
+  echo '[numthreads(1, 1, 1)] void main() { float3 n = float3(0.6, 0.0, 0.8); float3 R = reflect(float3(0.0, 0.0, -1.0), n);'
+  echo '  Out[0] = SplitsumLookup1(n, R, 0.8, 0.5, 0); Out[1] = SplitsumLookup1(n, R, 0.8, 0.5, 1); }'
+} > "$out/lookup.hlsl"
+if ! glslangValidator -D -V -S comp -e main "$out/lookup.hlsl" -o "$out/lookup_hlsl.spv" > "$out/hlsl.log" 2>&1; then
+  echo "FAIL: lookup.hlsl does not compile"; cat "$out/hlsl.log"; fail=1
+fi
+# a broken shader must fail (the check can fail)
+sed 's/normalize(mix(n, R, lerpFactor))/normalize(mix(n, R))/' "$out/lookup.comp" > "$out/broken.comp"
+glslangValidator -V "$out/broken.comp" -o "$out/broken.spv" > /dev/null 2>&1 && { echo "FAIL: a broken shader compiled"; fail=1; }
+[ $fail -eq 0 ] && echo "test_shaders: lookup.glsl and lookup.hlsl compile"
+exit $fail
