@@ -147,7 +147,9 @@ static void test_real_files(void)
         CHECK(ss_load_image(p, NULL, &img, &rep, &err) == SS_OK);
         CHECK(img.width == 1024 && img.height == 512);
         CHECK(strcmp(rep.format, "hdr") == 0 && rep.negative == 0);
-        /* Sin-weighted mean luminance: SOURCES.md gives 0.696. */
+        /* Sin-weighted mean luminance. SOURCES.md gives 0.696, measured through stb_image's
+         * m * 2^(e - 136); the half-step decode gives 0.6982, and the same map's PIZ-half EXR
+         * 0.6980. */
         double acc = 0, wsum = 0;
         for (int y = 0; y < img.height; y++) {
             double wy = cos(M_PI * y / img.height) - cos(M_PI * (y + 1) / img.height);
@@ -157,7 +159,7 @@ static void test_real_files(void)
                 wsum += wy;
             }
         }
-        CHECK_NEAR(acc / wsum, 0.696, 0.002);
+        CHECK_NEAR(acc / wsum, 0.698, 0.001);
         ss_image_free(&img);
     }
     /* Every DWAB original must be refused before decoding, naming the file and the codec. */
