@@ -20,7 +20,8 @@ static void convert_usage(FILE *out)
             "  --pixel P           rgba16f (default) | rgba32f | b10g11r11 | e5b9g9r9 (KTX2; DDS and\n"
             "                      EXR take rgba16f / rgba32f)\n"
             "  --layout L          auto (default) | equirect | faces | hcross | vcross\n"
-            "  --rotate DEG        turn an equirect about +Y (counter-clockwise seen from above)\n");
+            "  --rotate DEG        turn an equirect about +Y (counter-clockwise seen from above)\n"
+            "  --quiet             print nothing on success (no summary, no sanitising warning)\n");
 }
 
 static int parse_format(const char *v, ss_file_format *out)
@@ -67,6 +68,7 @@ static int parse_layout(const char *v, ss_layout *out)
 int cmd_convert(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL, *v = NULL;
+    int quiet = 0;
     ss_load_options lo;
     ss_load_options_default(&lo);
     cli_apply_limits(&lo.limits);
@@ -97,6 +99,8 @@ int cmd_convert(int argc, char **argv)
         } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
             if (r < 0 || !cli_float("--rotate", v, -3600.0, 3600.0, &lo.rotate_deg))
                 return CLI_USAGE;
+        } else if (cli_flag(argv, i, "--quiet")) {
+            quiet = 1;
         } else if (!cli_positional("convert", argv[i], &in, convert_usage)) {
             return CLI_USAGE;
         }
@@ -128,7 +132,7 @@ int cmd_convert(int argc, char **argv)
     if (ss_load_environment(in, &lo, &cm, &rep, &err) != SS_OK)
         return cli_fail(&err);
     long long bad = rep.negative + rep.nan + rep.inf;
-    if (bad > 0)
+    if (bad > 0 && !quiet)
         cli_error("warning: %s: %lld negative / NaN / Inf channels set to 0 (%lld negative, %lld NaN, %lld Inf)", in,
                   bad, rep.negative, rep.nan, rep.inf);
     if (cm.levels == 1 && ss_full_chain_levels(cm.size) > 1) {
@@ -153,7 +157,8 @@ int cmd_convert(int argc, char **argv)
     ss_cubemap_free(&cm);
     if (st != SS_OK)
         return cli_fail(&err);
-    printf("%s: %d x %d faces, %d levels (from %s, %s)\n", out, size, size, levels, in,
-           rep.format[0] ? rep.format : "?");
+    if (!quiet)
+        printf("%s: %d x %d faces, %d levels (from %s, %s)\n", out, size, size, levels, in,
+               rep.format[0] ? rep.format : "?");
     return CLI_OK;
 }

@@ -1,5 +1,6 @@
 #!/bin/bash
-# splitsum compare: table and JSON output, identical inputs, shape mismatches, usage errors.
+# splitsum compare: table and JSON output, identical inputs, shape mismatches, usage errors;
+# and splitsum convert's --quiet, on the way to compare's inputs.
 set -u
 : "${SPLITSUM:?}" "${SS_SHARED_DATA:?}" "${SS_TEST_TMP:?}"
 map="$SS_SHARED_DATA/env/rgbe/pmndrs_studio_512.hdr"
@@ -11,7 +12,11 @@ check() { if ! eval "$1"; then echo "FAIL: $2"; fail=1; fi; }
 
 "$SPLITSUM" convert "$map" -o "$dir/f32.ktx2" --size 32 --pixel rgba32f >/dev/null || { echo "convert failed"; exit 1; }
 "$SPLITSUM" convert "$map" -o "$dir/f16.ktx2" --size 32 --pixel rgba16f >/dev/null || { echo "convert failed"; exit 1; }
-"$SPLITSUM" convert "$map" -o "$dir/small.ktx2" --size 16 --pixel rgba32f >/dev/null || { echo "convert failed"; exit 1; }
+"$SPLITSUM" convert "$map" -o "$dir/small.ktx2" --size 16 --pixel rgba32f --quiet >"$dir/quiet.txt" 2>&1; rc=$?
+check "[ $rc -eq 0 ] && [ -s '$dir/small.ktx2' ]" "convert --quiet exits 0 and writes its output (got $rc)"
+check "[ ! -s '$dir/quiet.txt' ]" "convert --quiet prints nothing: $(cat "$dir/quiet.txt")"
+out=$("$SPLITSUM" convert "$map" -o "$dir/loud.ktx2" --size 16); rc=$?
+check "[ $rc -eq 0 ] && printf '%s' \"\$out\" | grep -q '16 x 16 faces, 5 levels'" "without --quiet, convert prints its summary: $out"
 
 # identical: every rel_l1 is exactly 0, seam exactly 1 on the 32-wide level
 out=$("$SPLITSUM" compare "$dir/f32.ktx2" "$dir/f32.ktx2"); rc=$?
