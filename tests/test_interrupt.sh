@@ -1,11 +1,14 @@
 #!/bin/bash
 # Interrupt safety: SIGINT (then SIGTERM) to a long `reference` run must stop it with status
 # 130 (143) and "interrupted" on stderr, leave no output file and no "*.tmp-*" temporary, and
-# leave an existing output untouched; an interrupted `bake` writes no manifest.
+# leave an existing output untouched; an interrupted `bake` writes no manifest. The SIGINT run
+# reads the built-in sky; the SIGTERM and bake runs a real map when the shared data is there
+# (the same sky otherwise).
 set -u
-: "${SPLITSUM:?}" "${SS_SHARED_DATA:?}" "${SS_TEST_TMP:?}"
-map="$SS_SHARED_DATA/env/rgbe/pmndrs_studio_512.hdr"
-[ -f "$map" ] || { echo "test_interrupt: skipped: $map absent"; exit 77; }
+: "${SPLITSUM:?}" "${SS_TEST_TMP:?}"
+sky=builtin:sky
+map="${SS_SHARED_DATA:-}/env/rgbe/pmndrs_studio_512.hdr"
+[ -f "$map" ] || { echo "note: $map absent: built-in sky only"; map=$sky; }
 dir="$SS_TEST_TMP/interrupt"
 rm -rf "$dir"
 mkdir -p "$dir"
@@ -17,11 +20,11 @@ set -m
 delay=${SS_INTERRUPT_DELAY:-1.5}
 [ -n "${SS_VALGRIND:-}" ] && delay=${SS_INTERRUPT_DELAY:-6}
 # A run that takes well over 5 s on 2 cores (exact reference, 128 faces from a 256 source).
-run_and_signal() { # $1 = output, $2 = signal, $3 = command (default reference); sets rc, early
-    if [ "${3:-reference}" = bake ]; then
-        "$SPLITSUM" bake "$map" -o "$1" --size 128 --quiet 2>"$dir/stderr.txt" &
+run_and_signal() { # $1 = output, $2 = signal, $3 = input, $4 = command (default reference); sets rc, early
+    if [ "${4:-reference}" = bake ]; then
+        "$SPLITSUM" bake "$3" -o "$1" --size 128 --quiet 2>"$dir/stderr.txt" &
     else
-        "$SPLITSUM" reference "$map" -o "$1" --size 128 --face-size 256 --quiet 2>"$dir/stderr.txt" &
+        "$SPLITSUM" reference "$3" -o "$1" --size 128 --face-size 256 --quiet 2>"$dir/stderr.txt" &
     fi
     local pid=$!
     sleep "$delay"
@@ -57,7 +60,7 @@ no_temporaries() {
 }
 
 # 1. no previous output: nothing may appear
-run_and_signal "$dir/ref.ktx2" INT
+run_and_signal "$dir/ref.ktx2" INT "$sky"
 [ "$early" -eq 1 ] && { echo "test_interrupt: skipped: reference finished within the delay"; exit 77; }
 expect_status SIGINT 130
 [ -e "$dir/ref.ktx2" ] && { echo "FAIL: SIGINT left $dir/ref.ktx2"; fail=1; }
@@ -65,13 +68,13 @@ no_temporaries SIGINT
 
 # 2. an existing output survives an interrupted run byte for byte
 printf 'previous output\n' >"$dir/keep.ktx2"
-run_and_signal "$dir/keep.ktx2" TERM
+run_and_signal "$dir/keep.ktx2" TERM "$map"
 expect_status SIGTERM 143
 [ "$(cat "$dir/keep.ktx2" 2>/dev/null)" = "previous output" ] || { echo "FAIL: SIGTERM replaced or removed an existing output"; fail=1; }
 no_temporaries SIGTERM
 
 # 3. bake: the manifest is written last, so an interrupted bake has none
-run_and_signal "$dir/bake" INT bake
+run_and_signal "$dir/bake" INT "$map" bake
 if [ "$early" -eq 0 ]; then
     expect_status "bake SIGINT" 130
     [ -e "$dir/bake/manifest.json" ] && { echo "FAIL: an interrupted bake wrote manifest.json"; fail=1; }

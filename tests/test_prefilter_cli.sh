@@ -1,25 +1,31 @@
 #!/bin/bash
 # splitsum prefilter: outputs, metadata, presets and option order, usage and input errors with
-# no partial output, thread-count independence of the file.
+# no partial output, thread-count independence of the file. Input: the built-in sky, plus a
+# real map for the output checks when the shared data is there.
 set -u
-: "${SPLITSUM:?}" "${SS_SHARED_DATA:?}" "${SS_TEST_TMP:?}"
-map="$SS_SHARED_DATA/env/rgbe/pmndrs_studio_512.hdr"
-[ -f "$map" ] || { echo "test_prefilter_cli: skipped: $map absent"; exit 77; }
+: "${SPLITSUM:?}" "${SS_TEST_TMP:?}"
+map=builtin:sky
+real="${SS_SHARED_DATA:-}/env/rgbe/pmndrs_studio_512.hdr"
+[ -f "$real" ] || { echo "note: $real absent: built-in sky only"; real=; }
 dir="$SS_TEST_TMP/prefilter_cli"
 rm -rf "$dir"; mkdir -p "$dir"
 fail=0
 check() { if ! eval "$1"; then echo "FAIL: $2"; fail=1; fi; }
 
-out=$("$SPLITSUM" prefilter "$map" -o "$dir/a.ktx2" --size 32 --method brdf --samples 32 --threads 1); rc=$?
-check "[ $rc -eq 0 ]" "brdf prefilter exits 0 (got $rc)"
-check "[ -s '$dir/a.ktx2' ]" "output written"
-check "printf '%s' \"\$out\" | grep -q '6 levels of 32'" "summary names 6 levels of 32: $out"
-info=$("$SPLITSUM" info "$dir/a.ktx2" 2>&1)
-check "printf '%s' \"\$info\" | grep -q '\"mapping\": \"linear\"'" "splitsum.levels metadata (linear) present"
-
-# same file for 2 threads
-"$SPLITSUM" prefilter "$map" -o "$dir/b.ktx2" --size 32 --method brdf --samples 32 --threads 2 --quiet
-check "cmp -s '$dir/a.ktx2' '$dir/b.ktx2'" "threads 1 and 2 write identical files"
+# summary, metadata, and the same file for 1 and 2 threads
+outputs() { # $1 = input
+    local out info rc
+    out=$("$SPLITSUM" prefilter "$1" -o "$dir/a.ktx2" --size 32 --method brdf --samples 32 --threads 1); rc=$?
+    check "[ $rc -eq 0 ]" "$1: brdf prefilter exits 0 (got $rc)"
+    check "[ -s '$dir/a.ktx2' ]" "$1: output written"
+    check "printf '%s' \"\$out\" | grep -q '6 levels of 32'" "$1: summary names 6 levels of 32: $out"
+    info=$("$SPLITSUM" info "$dir/a.ktx2" 2>&1)
+    check "printf '%s' \"\$info\" | grep -q '\"mapping\": \"linear\"'" "$1: splitsum.levels metadata (linear) present"
+    "$SPLITSUM" prefilter "$1" -o "$dir/b.ktx2" --size 32 --method brdf --samples 32 --threads 2 --quiet
+    check "cmp -s '$dir/a.ktx2' '$dir/b.ktx2'" "$1: threads 1 and 2 write identical files"
+}
+outputs "$map"
+[ -n "$real" ] && outputs "$real"
 
 # the preset applies first, whatever its position; later options refine it
 q=$("$SPLITSUM" prefilter "$map" -o "$dir/h.ktx2" --size 64 --samples 16 --preset hdrp --quiet); rc=$?

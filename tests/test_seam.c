@@ -1,6 +1,7 @@
 /* The seed's seam (issue 3): HDRP's configuration (one golden-spiral pattern for every texel and
- * the signed pixar frame) leaves a seam down the centre of X+ / X- on a real map; the default
- * method and decorrelated sampling do not. Seam metric: NOTES section 4 (ss_seam_score). */
+ * the signed pixar frame) leaves a seam down the centre of X+ / X- on the built-in sky and on a
+ * real map (when the shared data is there); the default method and decorrelated sampling do
+ * not. Seam metric: NOTES section 4 (ss_seam_score). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -57,20 +58,10 @@ static double seam_of(const ss_cubemap *out, const ss_cubemap *ref, int level, d
     return r.score;
 }
 
-int main(void)
+/* The seam checks on one source at face 128: HDRP's preset shows the seam on X+ / X- at level
+ * 2 (the seed's mip 2), the fixes do not. */
+static void check_seams(const char *name, const ss_cubemap *src)
 {
-    char path[1024];
-    if (!test_data_path("env/rgbe/blender_sunrise_1k.hdr", path, sizeof path))
-        return test_skip("test_seam", "shared data absent");
-    ss_load_options lo;
-    ss_load_options_default(&lo);
-    lo.face_size = 128;
-    ss_cubemap src;
-    ss_error err;
-    CHECK(ss_load_environment(path, &lo, &src, NULL, &err) == SS_OK);
-    if (!src.data)
-        return test_finish("test_seam");
-
     /* Every run uses HDRP's roughness per level and weight so that one reference serves all. */
     ss_prefilter_options base;
     ss_prefilter_options_default(&base);
@@ -81,20 +72,26 @@ int main(void)
      * other maps are measured by the h2b report's driver. */
     const int lv[] = {2};
     const int nlv = 1;
-    ss_cubemap ref;
-    CHECK(method_levels(ss_method_reference, &src, &base, lv, nlv, &ref));
+    ss_cubemap ref, out;
+    ss_error err;
+    if (!method_levels(ss_method_reference, src, &base, lv, nlv, &ref)) {
+        CHECK_MSG(0, "%s: reference failed", name);
+        return;
+    }
 
     /* HDRP's configuration: the seam on X+ / X- at level 2. */
     ss_prefilter_options hdrp;
     ss_prefilter_options_default(&hdrp);
     CHECK(ss_prefilter_preset(&hdrp, "hdrp", NULL) == SS_OK);
-    ss_cubemap out;
-    CHECK(ss_prefilter(&src, &hdrp, &out, &err) == SS_OK);
-    double xs = NAN;
-    double s = seam_of(&out, &ref, 2, &xs);
-    printf("hdrp preset: level 2 seam %.2f, X faces %.2f\n", s, xs);
-    CHECK_MSG(xs >= 4.5, "hdrp preset X+/X- seam at level 2 is only %.2f", xs);
-    ss_cubemap_free(&out);
+    if (ss_prefilter(src, &hdrp, &out, &err) == SS_OK) {
+        double xs = NAN;
+        double s = seam_of(&out, &ref, 2, &xs);
+        printf("%s: hdrp preset: level 2 seam %.2f, X faces %.2f\n", name, s, xs);
+        CHECK_MSG(xs >= 4.5, "%s: hdrp preset X+/X- seam at level 2 is only %.2f", name, xs);
+        ss_cubemap_free(&out);
+    } else {
+        CHECK_MSG(0, "%s: hdrp preset: %s", name, err.message);
+    }
 
     /* The fixes: the default method, and sampling with per-texel decorrelation or no frame. */
     struct {
@@ -119,20 +116,50 @@ int main(void)
         o.sequence = runs[i].seq;
         o.samples = runs[i].samples;
         /* the default (convolve) on level 2 alone; the sampling methods are cheap */
-        int ok = o.method == SS_METHOD_DEFAULT ? method_levels(ss_method_convolve, &src, &o, lv, nlv, &out)
-                                               : ss_prefilter(&src, &o, &out, &err) == SS_OK;
+        int ok = o.method == SS_METHOD_DEFAULT ? method_levels(ss_method_convolve, src, &o, lv, nlv, &out)
+                                               : ss_prefilter(src, &o, &out, &err) == SS_OK;
         if (!ok) {
-            CHECK_MSG(0, "%s failed", runs[i].name);
+            CHECK_MSG(0, "%s: %s failed", name, runs[i].name);
             continue;
         }
         for (int j = 0; j < nlv; j++) {
-            s = seam_of(&out, &ref, lv[j], NULL);
-            printf("%s: level %d seam %.2f\n", runs[i].name, lv[j], s);
-            CHECK_MSG(s <= 3.5, "%s: seam %.2f at level %d", runs[i].name, s, lv[j]);
+            double s = seam_of(&out, &ref, lv[j], NULL);
+            printf("%s: %s: level %d seam %.2f\n", name, runs[i].name, lv[j], s);
+            CHECK_MSG(s <= 3.5, "%s: %s: seam %.2f at level %d", name, runs[i].name, s, lv[j]);
         }
         ss_cubemap_free(&out);
     }
     ss_cubemap_free(&ref);
-    ss_cubemap_free(&src);
+}
+
+/* Under the sanitizers and valgrind (SS_SANITIZED, SS_VALGRIND) one source is enough: the real
+ * map when it is there, else the built-in sky. */
+int main(void)
+{
+    const char *san = getenv("SS_SANITIZED");
+    int one_source = (san && *san && strcmp(san, "0") != 0) || getenv("SS_VALGRIND");
+    char path[1024];
+    const char *real = test_data_path("env/rgbe/blender_sunrise_1k.hdr", path, sizeof path);
+    ss_cubemap src;
+    ss_error err;
+    if (!(real && one_source)) {
+        if (ss_builtin_sky(128, &src, &err) == SS_OK) {
+            check_seams(SS_BUILTIN_SKY, &src);
+            ss_cubemap_free(&src);
+        } else {
+            CHECK_MSG(0, "%s", err.message);
+        }
+    }
+    if (real) {
+        ss_load_options lo;
+        ss_load_options_default(&lo);
+        lo.face_size = 128;
+        if (ss_load_environment(real, &lo, &src, NULL, &err) == SS_OK) {
+            check_seams("blender_sunrise", &src);
+            ss_cubemap_free(&src);
+        } else {
+            CHECK_MSG(0, "%s", err.message);
+        }
+    }
     return test_finish("test_seam");
 }
