@@ -31,6 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cancel.h"
 #include "lobe.h"
 #include "methods.h"
 #include "texel_sum.h"

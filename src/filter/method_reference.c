@@ -7,6 +7,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 
+#include "cancel.h"
 #include "lobe.h"
 #include "methods.h"
 #include "texel_sum.h"

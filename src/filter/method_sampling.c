@@ -58,6 +58,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cancel.h"
 #include "frame.h"
 #include "lobe.h"
 #include "lobe_sample.h"

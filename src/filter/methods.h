@@ -14,9 +14,6 @@ typedef struct ss_run {
     double roughness[SS_MAX_LEVELS];
 } ss_run;
 
-/* Nonzero when the caller asked to stop. */
-int ss_run_cancelled(const ss_run *run);
-
 ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err);
 ss_status ss_method_sampling(const ss_run *run, int level, ss_error *err); /* BRDF, ENV, MIS */
 ss_status ss_method_reference(const ss_run *run, int level, ss_error *err);

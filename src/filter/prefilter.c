@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "cancel.h"
 #include "methods.h"
 #include "splitsum/fastfilter.h"
 
@@ -115,11 +116,6 @@ int ss_levels_json(const ss_prefilter_options *o, int levels, char *buf, size_t 
     if (w < 0 || (size_t)w >= n - len)
         return -1;
     return (int)(len + (size_t)w);
-}
-
-int ss_run_cancelled(const ss_run *run)
-{
-    return run->opt->cancel && *run->opt->cancel;
 }
 
 /* Level with r = 0 (a mirror): the source averaged over each output texel. The output face

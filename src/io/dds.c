@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "io/formats.h"
+#include "io/limits.h"
 #include "io/pixel.h"
 
 enum {

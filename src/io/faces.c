@@ -5,6 +5,7 @@
 
 #include "io/formats.h"
 #include "io/layouts.h"
+#include "io/limits.h"
 
 static const char *const face_sets[][6] = {
     {"+x", "-x", "+y", "-y", "+z", "-z"},

@@ -9,10 +9,6 @@
 
 #include "splitsum/io.h"
 
-/* ---- limits ---- */
-/* Fills zero fields of *out from *in (NULL: all defaults). */
-void ss_limits_resolve(const ss_limits *in, ss_limits *out);
-
 /* ---- 2D readers: float RGBA (4 channels), rows top to bottom ---- */
 ss_status ss_read_hdr(const char *path, const ss_limits *lim, ss_image *out, ss_error *err);
 ss_status ss_read_exr(const char *path, const ss_limits *lim, ss_image *out, ss_error *err);

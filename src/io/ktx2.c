@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "io/formats.h"
+#include "io/limits.h"
 #include "io/pixel.h"
 
 #ifndef SPLITSUM_VERSION

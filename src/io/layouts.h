@@ -1,5 +1,6 @@
 /* Internal interface between the environment loader (load.c) and the layout converters
- * (cross.c, faces.c, resample.c) and the per-format 2D readers. Owned by the input side. */
+ * (cross.c, faces.c, resample.c). Owned by the input side; the limits checks they share with
+ * the per-format readers are in limits.h. */
 #ifndef SS_IO_LAYOUTS_H
 #define SS_IO_LAYOUTS_H
 
@@ -21,14 +22,6 @@ typedef enum ss_magic {
 
 /* Reads the first bytes of `path`. SS_ERR_IO when it cannot be opened. */
 ss_status ss_detect_magic(const char *path, ss_magic *out, ss_error *err);
-
-/* Checks a 2D input of w x h RGBA floats against the limits (already resolved). */
-ss_status ss_check_image_limits(const char *path, long long w, long long h, const ss_limits *lim,
-                                ss_error *err);
-
-/* Checks a cube of face `size` with `levels` levels (0: full chain) against the limits. */
-ss_status ss_check_cube_limits(const char *what, long long size, int levels, const ss_limits *lim,
-                               ss_error *err);
 
 /* ss_load_image without resetting rep: sanitise counts are added to it (rep may be NULL). */
 ss_status ss_load_image_into(const char *path, const ss_limits *lim, ss_image *out, ss_load_report *rep,

@@ -8,7 +8,7 @@
 #include <openexr.h>
 
 #include "io/formats.h"
-#include "io/layouts.h"
+#include "io/limits.h"
 
 /* The library's default handler prints to stderr; a library must not print, and every error
  * is reported through the returned code instead. */

@@ -18,7 +18,7 @@
 #include <stb_image.h>
 
 #include "io/formats.h"
-#include "io/layouts.h"
+#include "io/limits.h"
 
 /* The pixel stream after the header, read with bounds checks. */
 typedef struct rgbe_stream {

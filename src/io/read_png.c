@@ -7,7 +7,7 @@
 #include <stb_image.h>
 
 #include "io/formats.h"
-#include "io/layouts.h"
+#include "io/limits.h"
 
 static unsigned long be32(const unsigned char *b)
 {
