@@ -66,6 +66,8 @@ target_link_libraries(splitsum_cli PRIVATE splitsum Threads::Threads)
 
 # ---- install: headers, library, CLI, pkg-config, CMake package ----
 install(DIRECTORY include/splitsum DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The shader code of the lookups, for engines to build into their own pipelines.
+install(DIRECTORY src/lookup/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/splitsum/shaders)
 install(TARGETS splitsum EXPORT splitsumTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS splitsum_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

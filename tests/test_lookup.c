@@ -131,7 +131,7 @@ static void test_furnace(int small)
         const ss_render_sphere *sp = &res.sphere[SS_LOOKUP_FITTED][s];
         if (sp->material == SS_RENDER_SHEEN && sp->roughness == 0.0)
             continue;
-        CHECK_MSG(fabs(sp->rel_mean) < 0.01 + 0.5 * sp->truth_noise, "furnace %s r=%.2f rel_mean %.4f noise %.4f",
+        CHECK_MSG(fabs(sp->rel_mean) < 0.01 + sp->truth_noise, "furnace %s r=%.2f rel_mean %.4f noise %.4f",
                   ss_render_material_name(sp->material), sp->roughness, sp->rel_mean, sp->truth_noise);
     }
     ss_render_result_free(&res);

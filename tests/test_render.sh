@@ -3,7 +3,8 @@
 # the PNG (three panels) and the JSON exist, every error is finite, the metal mirror sphere
 # matches its ground truth closely while the rough spheres do not (the errors are measured, not
 # all zero), a white furnace gives no bias, output is identical for 1 and 2 threads, and bad
-# inputs fail with exit != 0 and leave no output file.
+# inputs fail with exit != 0 and leave no output file. Several lookups give one strip each over
+# one truth, the first one's spheres those of a run with it alone.
 set -u
 : "${SPLITSUM:?}" "${SS_TEST_TMP:?}"
 out="$SS_TEST_TMP/test_render"
@@ -56,6 +57,21 @@ check "diff <(grep -v seconds '$out/a.json') <(grep -v seconds '$out/b.json') > 
     --materials metal --dominant-direction > /dev/null 2>&1
 check "python3 -c 'import json,sys; a=json.load(open(sys.argv[1]))[\"spheres\"][5]; d=json.load(open(sys.argv[2]))[\"spheres\"][5]; sys.exit(0 if abs(d[\"rel_mean\"]) < 0.5 * abs(a[\"rel_mean\"]) else 1)' '$out/a.json' '$out/d.json'"
 
+# several lookups: one strip each, one truth; the first lookup's "spheres" are those of a run with
+# that lookup alone; the fitted lookup and the Lambert cube render
+"$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/l.png" --json "$out/l.json" --size $size --samples $samples \
+    --lookup karis,fitted,hdrp --diffuse cube > "$out/l.log" 2>&1
+check "[ $? -eq 0 ] && grep -q '^lookup: fitted' '$out/l.log'"
+check "python3 -c 'import struct,sys; d=open(sys.argv[1],\"rb\").read(24); w,h=struct.unpack(\">II\",d[16:24]); c=$size//6; sys.exit(0 if (w,h)==(3*6*c+8,3*(3*c)+8) else 1)' '$out/l.png'"
+check "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if [l[\"name\"] for l in d[\"lookups\"]]==[\"fitted\",\"hdrp\"] and len(d[\"lookups\"][0][\"spheres\"])==18 and d[\"diffuse\"]==\"lambert cube\" else 1)' '$out/l.json'"
+"$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/k.png" --json "$out/k.json" --size $size --samples $samples \
+    --diffuse cube > /dev/null 2>&1
+check "python3 -c 'import json,sys; a=json.load(open(sys.argv[1]))[\"spheres\"]; b=json.load(open(sys.argv[2]))[\"spheres\"]; sys.exit(0 if a==b else 1)' '$out/k.json' '$out/l.json'"
+"$SPLITSUM" render builtin:sky -o "$out/bad4.png" --lookup karis,nope > /dev/null 2>&1
+check "[ $? -eq 2 ] && [ ! -e '$out/bad4.png' ]"
+"$SPLITSUM" render builtin:sky -o "$out/bad5.png" --lookup fitted,fitted > /dev/null 2>&1
+check "[ $? -eq 2 ] && [ ! -e '$out/bad5.png' ]"
+
 # a white furnace (constant radiance 1, written as a flat RGBE .hdr)
 python3 - "$out/white.hdr" <<'PY'
 import sys
@@ -65,7 +81,7 @@ with open(sys.argv[1], "wb") as f:
     f.write(bytes([128, 128, 128, 129]) * (w * h))
 PY
 "$SPLITSUM" render "$out/white.hdr" --env-size 8 --lut-size $lut -o "$out/w.png" --json "$out/w.json" --size $size \
-    --samples $samples > /dev/null 2>&1
+    --samples $samples --lookup fitted > /dev/null 2>&1
 check "[ -s '$out/w.png' ] && python3 '$out/check.py' '$out/w.json' white"
 
 # from a bake folder

@@ -36,7 +36,7 @@ typedef struct lk_env {
 } lk_env;
 
 typedef struct lk_fit_options {
-    int envs;          /* training environments (default 16) */
+    int envs;          /* training environments (default 24, six of each family) */
     int rotations;     /* world orientations of the shading frame per environment (default 48) */
     int ggx_size;      /* face width of the GGX LD chains (default 256, the size the docs' tables bake) */
     int charlie_size;  /* face width of the Charlie LD chains (default 32, as bake makes them) */

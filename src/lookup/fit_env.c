@@ -19,7 +19,7 @@
 void lk_fit_options_default(lk_fit_options *o)
 {
     memset(o, 0, sizeof *o);
-    o->envs = 16;
+    o->envs = 24;
     o->rotations = 48;
     o->ggx_size = 256;
     o->charlie_size = 32;
@@ -86,12 +86,13 @@ static void env_params(int index, lk_env *e)
             e->sh[l * l + l + m] = a * pow(1.0 + l, -slope) * gauss(&r);
     double d[3];
     switch (e->family) {
-    case 1: { /* outdoor: sky over a dark ground, a sun of 0.27 .. 3 degrees radius */
+    case 1: { /* outdoor: sky over a dark ground, a sun of 0.27 .. 3 degrees radius (the real sun: 0.27) */
         static const double sun_radius[3] = {0.27, 1.0, 3.0};
         e->ground = 0.05 + 0.25 * ss_rng_uniform(&r);
         e->horizon_width = sin((0.5 + 4.0 * ss_rng_uniform(&r)) * DEG);
-        random_dir(&r, 5.0, 60.0, d);
-        add_cap(e, d, sun_radius[(index / 4) % 3], 2.0 * M_PI * (0.3 + 3.0 * ss_rng_uniform(&r)));
+        random_dir(&r, 0.0, 70.0, d);
+        /* sun : sky flux from 0.3 to 18, log-uniform: from a hazy sun to a clear noon */
+        add_cap(e, d, sun_radius[(index / 4) % 3], 2.0 * M_PI * 0.3 * pow(60.0, ss_rng_uniform(&r)));
         break;
     }
     case 2: { /* studio: a dim room and two or three softboxes of 4 .. 20 degrees */

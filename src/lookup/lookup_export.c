@@ -46,7 +46,7 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
     fprintf(fp, "#define %s_SIZE %d\n\nstatic const float %s[%d] = {\n", ident, n, ident, n * n * 4);
     for (int i = 0; i < n * n; i++) {
         const float *p = ss_lookup_table_data + (size_t)i * 4;
-        fprintf(fp, "    %.9gf, %.9gf, %.9gf, %.9gf,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
+        fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
     }
     fprintf(fp, "};\n");
     if (ferror(fp)) {
