@@ -35,8 +35,8 @@ static void bake_usage(FILE *out)
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
             "  --quiet             no progress output\n"
-            "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup.h preview_ggx.png\n"
-            "preview_source.png manifest.json.\n");
+            "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup.h\n"
+            "preview_ggx.png preview_source.png manifest.json.\n");
 }
 
 /* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
@@ -219,14 +219,16 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
     fprintf(fp, "    {\"file\": \"dfg.exr\", \"kind\": \"lut\", \"format\": \"exr\", \"pixel\": \"half\", "
                 "\"row0\": \"top row of the image = first row of dfg.ktx2\", \"splitsum.lut\": %s},\n",
             lut_json);
-    char lookup_json[1024];
-    if (ss_lookup_json(lookup_json, sizeof lookup_json) < 0)
-        lookup_json[0] = '\0';
-    fprintf(fp, "    {\"file\": \"lookup.ktx2\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
-                "\"content\": \"the fitted LD lookup (docs/shading.md)\", \"splitsum.lookup\": %s},\n",
-            lookup_json[0] ? lookup_json : "null");
+    for (int taps = 1; taps <= 2; taps++) {
+        char lookup_json[1024];
+        if (ss_lookup_json(taps, lookup_json, sizeof lookup_json) < 0)
+            lookup_json[0] = '\0';
+        fprintf(fp, "    {\"file\": \"%s\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
+                    "\"content\": \"the fitted LD lookup, %d tap%s (docs/shading.md)\", \"splitsum.lookup\": %s},\n",
+                taps == 1 ? "lookup.ktx2" : "lookup2.ktx2", taps, taps == 1 ? "" : "s", lookup_json[0] ? lookup_json : "null");
+    }
     fprintf(fp, "    {\"file\": \"lookup.h\", \"kind\": \"lookup\", \"format\": \"c\", "
-                "\"content\": \"the same table as a C array\"},\n");
+                "\"content\": \"both tables as C arrays\"},\n");
     fprintf(fp, "    {\"file\": \"preview_ggx.png\", \"kind\": \"preview\", \"format\": \"png\", "
                 "\"content\": \"ggx.ktx2, all levels side by side, ACES-tonemapped sRGB\"},\n");
     fprintf(fp, "    {\"file\": \"preview_source.png\", \"kind\": \"preview\", \"format\": \"png\", "
@@ -425,12 +427,12 @@ int cmd_bake(int argc, char **argv)
             st = ss_save_image(path, &lut, &so, &err);
         ss_image_free(&lut);
     }
-    /* 6b. the fitted lookup table, as a texture and as a C header */
-    if (st == SS_OK) {
+    /* 6b. the fitted lookup tables (1 and 2 taps), as textures and as a C header */
+    for (int taps = 1; st == SS_OK && taps <= 2; taps++) {
         ss_image lk = {0};
         char json[1024];
-        st = ss_lookup_table_image(&lk, &err);
-        if (st == SS_OK && ss_lookup_json(json, sizeof json) < 0)
+        st = ss_lookup_table_image(taps, &lk, &err);
+        if (st == SS_OK && ss_lookup_json(taps, json, sizeof json) < 0)
             st = ss_error_set(&err, SS_ERR_LIMIT, "bake: lookup metadata does not fit");
         ss_save_options so;
         ss_save_options_default(&so);
@@ -439,12 +441,12 @@ int cmd_bake(int argc, char **argv)
         so.pixel = SS_PIXEL_RGBA32F;
         so.kv = &kv;
         so.kv_count = 1;
-        if (st == SS_OK && join(path, sizeof path, dir, "lookup.ktx2"))
+        if (st == SS_OK && join(path, sizeof path, dir, taps == 1 ? "lookup.ktx2" : "lookup2.ktx2"))
             st = ss_save_image(path, &lk, &so, &err);
-        if (st == SS_OK && join(path, sizeof path, dir, "lookup.h"))
-            st = ss_lookup_write_header(path, "splitsum_lookup", &err);
         ss_image_free(&lk);
     }
+    if (st == SS_OK && join(path, sizeof path, dir, "lookup.h"))
+        st = ss_lookup_write_header(path, "splitsum_lookup", &err);
     /* 7. previews */
     if (st == SS_OK) {
         progress_phase(&pg, 6, "previews");

@@ -31,6 +31,7 @@ static void render_usage(FILE *out)
             "  --lookup LIST       comma list of karis (default), filament, frostbite, hdrp, fitted:\n"
             "                      where the shader reads the LD cubes (splitsum/lookup.h); one strip\n"
             "                      and one error table per lookup, against the same ground truth\n"
+            "  --taps K            the fitted lookup's variant: 1 (default) or 2 LD fetches per lobe\n"
             "  --dominant-direction  the same as --lookup filament\n"
             "  --sheen-at-normal   the peers' Charlie fetch at n instead of R (the Khronos viewer's)\n"
             "  --diffuse sh|cube   dielectric diffuse from the L2 SH (default) or the Lambert cube\n"
@@ -119,6 +120,7 @@ static int write_json(const char *path, const char *in, const ss_render_set *set
     fprintf(fp, "  \"ggx_direction\": \"%s\",\n", res->lookup[0] == SS_LOOKUP_KARIS      ? "R"
                                                    : res->lookup[0] == SS_LOOKUP_FILAMENT ? "mix(R, n, alpha^2)"
                                                                                           : ss_lookup_name(res->lookup[0]));
+    fprintf(fp, "  \"taps\": %d,\n", ro->taps > 1 ? ro->taps : 1);
     fprintf(fp, "  \"sheen_direction\": \"%s\",\n", ro->sheen_at_normal ? "n" : "R");
     fprintf(fp, "  \"diffuse\": \"%s\",\n", ro->diffuse == SS_RENDER_DIFFUSE_CUBE ? "lambert cube" : "sh");
     fprintf(fp, "  \"samples\": %d,\n  \"seed\": %u,\n  \"panel\": [%d, %d],\n  \"seconds\": %.3f,\n", ro->samples,
@@ -216,6 +218,9 @@ int cmd_render(int argc, char **argv)
                 cli_error("--lookup: '%s' is not a comma list of distinct karis, filament, frostbite, hdrp, fitted", v);
                 return CLI_USAGE;
             }
+        } else if ((r = cli_opt(argc, argv, &i, "--taps", &v)) != 0) {
+            if (r < 0 || !cli_int("--taps", v, 1, SS_LOOKUP_MAX_TAPS, &ro.taps))
+                return CLI_USAGE;
         } else if ((r = cli_opt(argc, argv, &i, "--diffuse", &v)) != 0) {
             if (r < 0)
                 return CLI_USAGE;
@@ -303,7 +308,8 @@ int cmd_render(int argc, char **argv)
            ro.samples, ro.samples, set.source_is_ggx_level0 ? "ggx level 0" : "source", set.source.size);
     for (int l = 0; l < res.lookups; l++) {
         if (res.lookups > 1 || res.lookup[0] != SS_LOOKUP_KARIS)
-            printf("lookup: %s\n", ss_lookup_name(res.lookup[l]));
+            printf("lookup: %s%s\n", ss_lookup_name(res.lookup[l]),
+                   res.lookup[l] == SS_LOOKUP_FITTED && ro.taps > 1 ? ", 2 taps" : "");
         for (int q = 0; q < 3; q++) {
             printf("%-11s", q == 0 ? "rel_l1" : q == 1 ? "rel_mean" : "truth_noise");
             if (q == 0)

@@ -28,7 +28,7 @@ static void test_formulas(void)
             for (int ri = 0; ri <= 4; ri++) {
                 ss_lookup_tap t;
                 float r = 0.25f * (float)ri;
-                CHECK(ss_lookup_eval((ss_lookup)k, (ss_lookup_lobe)lobe, n, v, r, &t) == 1);
+                CHECK(ss_lookup_eval((ss_lookup)k, (ss_lookup_lobe)lobe, 1, n, v, r, &t) == 1);
                 CHECK_NEAR(dot3(t.dir, t.dir), 1.0, 1e-5);
                 CHECK(t.weight == 1.0f && t.r_lod >= 0.0f && t.r_lod <= 1.0f);
                 /* every lookup fetches between the view side and R, in the plane of incidence */
@@ -38,11 +38,11 @@ static void test_formulas(void)
             }
     }
     ss_lookup_tap t;
-    ss_lookup_eval(SS_LOOKUP_KARIS, SS_LOOKUP_GGX, n, v, 0.7f, &t);
+    ss_lookup_eval(SS_LOOKUP_KARIS, SS_LOOKUP_GGX, 1, n, v, 0.7f, &t);
     CHECK(dot3(t.dir, refl) > 0.99999 && t.r_lod == 0.7f);
     /* at alpha = 1 the dominant-direction family reads n */
     for (int k = SS_LOOKUP_FILAMENT; k <= SS_LOOKUP_HDRP; k++) {
-        ss_lookup_eval((ss_lookup)k, SS_LOOKUP_GGX, n, v, 1.0f, &t);
+        ss_lookup_eval((ss_lookup)k, SS_LOOKUP_GGX, 1, n, v, 1.0f, &t);
         CHECK_MSG(dot3(t.dir, n) > 0.99999, "%s", ss_lookup_name((ss_lookup)k));
     }
     /* at r = 0.5 (alpha 0.25): Filament mix(R, n, 1/16); Frostbite t = 0.75 (sqrt(0.75) + 0.25) */
@@ -51,7 +51,7 @@ static void test_formulas(void)
         d[c] = refl[c] + (n[c] - refl[c]) / 16.0f;
         len += d[c] * d[c];
     }
-    ss_lookup_eval(SS_LOOKUP_FILAMENT, SS_LOOKUP_GGX, n, v, 0.5f, &t);
+    ss_lookup_eval(SS_LOOKUP_FILAMENT, SS_LOOKUP_GGX, 1, n, v, 0.5f, &t);
     CHECK_NEAR(dot3(t.dir, d) / sqrt(len), 1.0, 1e-6);
     double tf = 0.75 * (sqrt(0.75) + 0.25);
     len = 0.0f;
@@ -59,10 +59,10 @@ static void test_formulas(void)
         d[c] = (float)(n[c] + tf * (refl[c] - n[c]));
         len += d[c] * d[c];
     }
-    ss_lookup_eval(SS_LOOKUP_FROSTBITE, SS_LOOKUP_GGX, n, v, 0.5f, &t);
+    ss_lookup_eval(SS_LOOKUP_FROSTBITE, SS_LOOKUP_GGX, 1, n, v, 0.5f, &t);
     CHECK_NEAR(dot3(t.dir, d) / sqrt(len), 1.0, 1e-6);
     /* the peers' sheen is the Khronos viewer's: R */
-    ss_lookup_eval(SS_LOOKUP_HDRP, SS_LOOKUP_CHARLIE, n, v, 0.6f, &t);
+    ss_lookup_eval(SS_LOOKUP_HDRP, SS_LOOKUP_CHARLIE, 1, n, v, 0.6f, &t);
     CHECK(dot3(t.dir, refl) > 0.99999);
     /* the fitted table is finite, its directions lean from R towards n for rough GGX, and it is
      * karis at r = 0 */
@@ -173,7 +173,8 @@ static void test_beats_peers(int small)
     ss_cubemap_free(&sky);
 }
 
-/* Two rows of the committed table, refitted: the same bits. */
+/* Rows of the committed tables, refitted: the same bits (1 tap: a GGX and a Charlie row; 2 taps:
+ * a GGX row). */
 static void test_regenerate(void)
 {
     lk_fit_options o;
@@ -185,24 +186,33 @@ static void test_regenerate(void)
         CHECK_MSG(0, "%s", err.message);
         return;
     }
-    const float *tab = ss_lookup_fitted_table();
     const int n = SS_LOOKUP_TABLE_SIZE;
-    const int rows[2] = {24, 13};
-    for (int lobe = 0; lobe < 2; lobe++) {
+    const struct { int lobe, taps, row; } rows[3] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}};
+    for (int q = 0; q < 3; q++) {
         lk_cell c[SS_LOOKUP_TABLE_SIZE];
-        int row = rows[lobe], same = 1;
-        lk_fit_row(&tr, (ss_lookup_lobe)lobe, row, c);
+        int lobe = rows[q].lobe, taps = rows[q].taps, row = rows[q].row, same = 1;
+        lk_fit_row(&tr, (ss_lookup_lobe)lobe, taps, row, c);
         for (int i = 0; i < n; i++) {
-            const float *p = tab + ((size_t)row * n + i) * 4 + 2 * lobe;
-            if (memcmp(&p[0], &c[i].t, sizeof(float)) != 0 || memcmp(&p[1], &c[i].r_lod, sizeof(float)) != 0) {
-                fprintf(stderr, "lobe %d row %d col %d: table %a %a, refit %a %a\n", lobe, row, i, (double)p[0],
-                        (double)p[1], (double)c[i].t, (double)c[i].r_lod);
+            float want[5], got[5] = {c[i].t[0], c[i].r_lod[0], c[i].t[1], c[i].r_lod[1], c[i].w};
+            int m = taps == 1 ? 2 : 5;
+            size_t cell = (size_t)row * n + i;
+            if (taps == 1) {
+                want[0] = ss_lookup_fitted_table()[cell * 4 + 2 * lobe];
+                want[1] = ss_lookup_fitted_table()[cell * 4 + 2 * lobe + 1];
+            } else {
+                for (int k = 0; k < 4; k++)
+                    want[k] = ss_lookup_fitted_table2()[((size_t)lobe * n * n + cell) * 4 + k];
+                want[4] = ss_lookup_fitted_table2()[((size_t)2 * n * n + cell) * 4 + lobe];
+            }
+            if (memcmp(want, got, (size_t)m * sizeof(float)) != 0) {
+                fprintf(stderr, "lobe %d taps %d row %d col %d: table %a %a, refit %a %a\n", lobe, taps, row, i,
+                        (double)want[0], (double)want[1], (double)got[0], (double)got[1]);
                 same = 0;
             }
-            /* and the fit is an improvement on karis on its own training set */
+            /* and the fit improves on karis on its own training set */
             CHECK(c[i].err <= c[i].err_karis + 1e-12);
         }
-        CHECK_MSG(same, "%s row %d does not regenerate bit for bit", lobe ? "charlie" : "ggx", row);
+        CHECK_MSG(same, "%s %d-tap row %d does not regenerate bit for bit", lobe ? "charlie" : "ggx", taps, row);
     }
     lk_training_free(&tr);
 }

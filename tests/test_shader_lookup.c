@@ -1,4 +1,4 @@
-/* The GLSL of the fitted lookup (src/lookup/shaders/lookup.glsl), compiled as C through a small
+/* The GLSL of the fitted lookups, 1 and 2 taps (src/lookup/shaders/lookup.glsl), compiled as C through a small
  * shim of the GLSL types and built-ins it uses (its vector arithmetic is written as function
  * calls for this), evaluated on many directions and compared with ss_lookup_eval. The same file
  * is compiled as GLSL, and lookup.hlsl as HLSL, by tests/test_shaders.sh. */
@@ -31,18 +31,18 @@ static vec3 normalize(vec3 a)
     return (vec3){a.x / l, a.y / l, a.z / l};
 }
 
-/* A GPU's bilinear fetch of the bound table with clamp-to-edge, at normalised coordinates. */
-static const int splitsumLookup = 0;
+/* A GPU's bilinear fetch with clamp-to-edge, at normalised coordinates, of the bound table:
+ * sampler 0 the 1-tap table (N x N), sampler 1 the 2-tap table (N x 3N). */
+static const int splitsumLookup = 0, splitsumLookup2 = 1;
 static vec4 glsl_texture_lod(int sampler, vec2 uv, float lod)
 {
-    (void)sampler;
     (void)lod;
-    const int n = SS_LOOKUP_TABLE_SIZE;
-    const float *tab = ss_lookup_fitted_table();
-    float x = uv.x * n - 0.5f, y = uv.y * n - 0.5f;
+    const int n = SS_LOOKUP_TABLE_SIZE, h = sampler ? 3 * n : n;
+    const float *tab = sampler ? ss_lookup_fitted_table2() : ss_lookup_fitted_table();
+    float x = uv.x * n - 0.5f, y = uv.y * h - 0.5f;
     x = glsl_clamp(x, 0.0f, (float)(n - 1));
-    y = glsl_clamp(y, 0.0f, (float)(n - 1));
-    int i0 = (int)x, j0 = (int)y, i1 = i0 + 1 < n ? i0 + 1 : i0, j1 = j0 + 1 < n ? j0 + 1 : j0;
+    y = glsl_clamp(y, 0.0f, (float)(h - 1));
+    int i0 = (int)x, j0 = (int)y, i1 = i0 + 1 < n ? i0 + 1 : i0, j1 = j0 + 1 < h ? j0 + 1 : j0;
     float fx = x - (float)i0, fy = y - (float)j0, o[4];
     for (int c = 0; c < 4; c++) {
         float a = tab[(j0 * n + i0) * 4 + c], b = tab[(j0 * n + i1) * 4 + c];
@@ -55,7 +55,14 @@ static vec4 glsl_texture_lod(int sampler, vec2 uv, float lod)
 #define textureLod(s, uv, lod) glsl_texture_lod(s, uv, lod)
 
 vec4 splitsumLookup1(vec3 n, vec3 R, float NdotV, float roughness, int lobe);
+vec4 splitsumLookup2Tap(vec3 n, vec3 R, float NdotV, float roughness, int lobe, int k);
+float splitsumLookup2Weight(float NdotV, float roughness, int lobe);
 #include "lookup/shaders/lookup.glsl"
+
+static double diff(vec4 g, const ss_lookup_tap *t)
+{
+    return fmax(fmax(fabs(g.x - t->dir[0]), fabs(g.y - t->dir[1])), fmax(fabs(g.z - t->dir[2]), fabs(g.w - t->r_lod)));
+}
 
 int main(void)
 {
@@ -68,14 +75,17 @@ int main(void)
         float r = (float)((k * 7 % 101) / 100.0), nv = nf[2];
         vec3 n = {nf[0], nf[1], nf[2]}, R = {2.0f * nv * nf[0], 2.0f * nv * nf[1], 2.0f * nv * nf[2] - 1.0f};
         for (int lobe = 0; lobe < 2; lobe++) {
-            ss_lookup_tap t;
-            ss_lookup_eval(SS_LOOKUP_FITTED, (ss_lookup_lobe)lobe, nf, v, r, &t);
-            vec4 g = splitsumLookup1(n, R, nv, r, lobe);
-            double e = fmax(fmax(fabs(g.x - t.dir[0]), fabs(g.y - t.dir[1])), fmax(fabs(g.z - t.dir[2]), fabs(g.w - t.r_lod)));
-            worst = fmax(worst, e);
+            ss_lookup_tap t[SS_LOOKUP_MAX_TAPS];
+            CHECK(ss_lookup_eval(SS_LOOKUP_FITTED, (ss_lookup_lobe)lobe, 1, nf, v, r, t) == 1);
+            worst = fmax(worst, diff(splitsumLookup1(n, R, nv, r, lobe), &t[0]));
+            CHECK(ss_lookup_eval(SS_LOOKUP_FITTED, (ss_lookup_lobe)lobe, 2, nf, v, r, t) == 2);
+            for (int q = 0; q < 2; q++)
+                worst = fmax(worst, diff(splitsumLookup2Tap(n, R, nv, r, lobe, q), &t[q]));
+            worst = fmax(worst, fabs(splitsumLookup2Weight(nv, r, lobe) - t[0].weight));
+            CHECK(fabs(t[0].weight + t[1].weight - 1.0) < 1e-6);
         }
     }
-    printf("GLSL lookup (as C) vs ss_lookup_eval: worst difference %.3g over 4000 fetches\n", worst);
-    CHECK(worst < 1e-5);
+    printf("GLSL lookup (as C) vs ss_lookup_eval, 1 and 2 taps: worst difference %.3g over 2000 directions x 2 lobes\n", worst);
+    CHECK(worst < 1e-4); /* float rounding of the texel coordinates: the 2-tap table is 96 rows */
     return test_finish("test_shader_lookup");
 }

@@ -21,6 +21,9 @@
  *              t < 0 leans to the view side of n, as sheen needs. The table was fitted to
  *              minimise the shaded error against the exact integral of the BRDF over generated
  *              environments (docs/render.md, tools/fit_lookup.c).
+ *   fitted, 2 taps: two fetches in the plane of incidence, (t0, r_lod0) weighing w and
+ *              (t1, r_lod1) weighing 1 - w, fitted together: a stretched, clipped lobe is not
+ *              one zonal lobe (Cocco, Zanni & Chermain 2024 sample along its major axis).
  * For Charlie sheen the peers' lookups read the Charlie cube at R (the Khronos sample viewer);
  * only the fitted lookup has its own sheen table.
  *
@@ -28,6 +31,9 @@
  *     (t_ggx, r_lod_ggx, t_charlie, r_lod_charlie)
  * texel (i, j) at n.v = i / (N - 1) (column, x), r = j / (N - 1) (row, y): sample it bilinearly
  * with clamp-to-edge at uv = (x (N - 1) + 0.5) / N ("endpoints" axes, as splitsum's FGD tables).
+ * The 2-tap table: N x 3N texels, three N x N blocks stacked in rows: block 0 the GGX taps
+ * (t0, r_lod0, t1, r_lod1), block 1 the Charlie taps, block 2 the weights (w_ggx, w_charlie, 0, 0);
+ * within block b sample at v = (b N + 0.5 + r (N - 1)) / (3 N), which never reads another block.
  */
 #ifndef SPLITSUM_LOOKUP_H
 #define SPLITSUM_LOOKUP_H
@@ -62,24 +68,33 @@ typedef struct ss_lookup_tap {
     float weight;
 } ss_lookup_tap;
 
-/* The fetch of lookup `kind` for lobe `lobe` at (n, v, r). Returns the number of taps written
- * to `tap` (1; the weights sum to 1). */
-int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, const float n[3], const float v[3], float r, ss_lookup_tap *tap);
+#define SS_LOOKUP_MAX_TAPS 2
 
-/* The committed fitted table (layout above): SS_LOOKUP_TABLE_SIZE^2 * 4 floats. */
+/* The fetch of lookup `kind` for lobe `lobe` at (n, v, r); `taps` (1 or 2) picks the fitted
+ * lookup's variant, the peers' lookups have one. Returns the number of taps written to `tap`
+ * (at most SS_LOOKUP_MAX_TAPS; their weights sum to 1). */
+int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
+                   ss_lookup_tap *tap);
+
+/* The committed fitted tables (layouts above): 1 tap, SS_LOOKUP_TABLE_SIZE^2 * 4 floats;
+ * 2 taps, 3 SS_LOOKUP_TABLE_SIZE^2 * 4 floats. */
 const float *ss_lookup_fitted_table(void);
+const float *ss_lookup_fitted_table2(void);
 
-/* Bilinear fetch of the fitted table at (n.v, r), clamped to [0, 1]: out = 4 channels. */
+/* Bilinear fetch of the 1-tap table, or of block `block` of the 2-tap table, at (n.v, r)
+ * clamped to [0, 1]: out = 4 channels. */
 void ss_lookup_fitted_sample(float nov, float r, float out[4]);
+void ss_lookup_fitted_sample2(int block, float nov, float r, float out[4]);
 
-/* The fitted table as a 4-channel image (row 0 = r = 0), for KTX2 / EXR output. */
-ss_status ss_lookup_table_image(ss_image *out, ss_error *err);
+/* The fitted table of 1 or 2 taps as a 4-channel image (row 0 = r = 0), for KTX2 / EXR output. */
+ss_status ss_lookup_table_image(int taps, ss_image *out, ss_error *err);
 
-/* The table's description, stored as KTX2 key "splitsum.lookup" and in a bake's manifest:
- * axes, channels and how a shader uses them. Returns the length, -1 if it does not fit. */
-int ss_lookup_json(char *buf, size_t n);
+/* A table's description (1 or 2 taps), stored as KTX2 key "splitsum.lookup" and in a bake's
+ * manifest: axes, channels and how a shader uses them. Returns the length, -1 if it does not fit. */
+int ss_lookup_json(int taps, char *buf, size_t n);
 
-/* The table as a C header: `static const float NAME[32 * 32 * 4]` with the layout in a comment. */
+/* Both tables as a C header: `static const float NAME[32 * 32 * 4]` and NAME_2tap[3 * 32 * 32 * 4],
+ * with the layouts in a comment. */
 ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *err);
 
 const char *ss_lookup_name(ss_lookup kind);

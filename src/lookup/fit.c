@@ -121,16 +121,34 @@ static double cap_integral(const rd_material *m, const double v[3], const double
     return sum * 2.0 * M_PI * (1.0 - cos_radius) / n;
 }
 
-/* Weighted absolute error of the fetch at angle phi and roughness r_lod. */
-static double objective(const sample *s, int count, double phi, double r_lod)
+/* A fetch set: tap k at angle phi[k] from n (towards R) reading roughness r[k], with weights
+ * w and 1 - w for two taps. Parameter vectors: (phi0, r0) or (phi0, r0, phi1, r1, w). */
+#define LK_DIMS(taps) ((taps) == 1 ? 2 : 5)
+
+/* Weighted absolute error of a fetch set. */
+static double objective(const sample *s, int count, int taps, const double *p)
 {
-    float c = (float)cos(phi), sn = (float)sin(phi);
+    float c[2], sn[2], lod01[2], w[2] = {1.0f, 0.0f};
+    for (int k = 0; k < taps; k++) {
+        c[k] = (float)cos(p[2 * k]);
+        sn[k] = (float)sin(p[2 * k]);
+        lod01[k] = (float)p[2 * k + 1];
+    }
+    if (taps == 2) {
+        w[0] = (float)p[4];
+        w[1] = 1.0f - w[0];
+    }
     double sum = 0.0;
     for (int i = 0; i < count; i++) {
-        float d[3] = {c * s[i].n[0] + sn * s[i].tr[0], c * s[i].n[1] + sn * s[i].tr[1], c * s[i].n[2] + sn * s[i].tr[2]};
-        float ld[4];
-        ss_cubemap_sample_trilinear(s[i].ld, (float)(r_lod * (s[i].ld->levels - 1)), d, ld);
-        sum += s[i].weight * fabs(ld[0] - s[i].y);
+        float v = 0.0f, top = (float)(s[i].ld->levels - 1);
+        for (int k = 0; k < taps; k++) {
+            float d[3] = {c[k] * s[i].n[0] + sn[k] * s[i].tr[0], c[k] * s[i].n[1] + sn[k] * s[i].tr[1],
+                          c[k] * s[i].n[2] + sn[k] * s[i].tr[2]};
+            float ld[4];
+            ss_cubemap_sample_trilinear(s[i].ld, lod01[k] * top, d, ld);
+            v += w[k] * ld[0];
+        }
+        sum += s[i].weight * fabs(v - s[i].y);
     }
     return sum;
 }
@@ -149,84 +167,75 @@ static double clampd(double x, double lo, double hi)
     return x < lo ? lo : x > hi ? hi : x;
 }
 
-/* The search's cost: the objective plus, when continuing from a neighbour's solution (p0, q0),
- * a proximal term that makes a step of LK_PROX_STEP in phi / theta or r_lod cost LK_PROX of the
- * objective there, so that the row follows one branch unless another is clearly better. */
+/* The search's cost: the objective plus, when continuing from a neighbour's solution p0, a
+ * proximal term that makes a step of LK_PROX_STEP in any parameter (angles as phi / theta)
+ * cost LK_PROX of the objective there, so that a row follows one branch of the objective unless
+ * another is clearly better. */
 #define LK_PROX 0.02
 #define LK_PROX_STEP 0.05
 typedef struct search {
     const sample *s;
-    int count;
-    double theta, p0, q0, prox;
+    int count, taps, dims;
+    double theta, lo[5], hi[5], p0[5], prox;
 } search;
 
-static double cost(const search *z, double p, double q)
+static double cost(const search *z, const double *p)
 {
-    double j = objective(z->s, z->count, p, q);
+    double j = objective(z->s, z->count, z->taps, p);
     if (z->prox > 0.0) {
-        double du = (p - z->p0) / fmax(z->theta, 1e-6), dq = q - z->q0;
-        j += z->prox * (du * du + dq * dq) / (LK_PROX_STEP * LK_PROX_STEP);
+        double d2 = 0.0;
+        for (int k = 0; k < z->dims; k++) {
+            double d = p[k] - z->p0[k];
+            if (k == 0 || k == 2)
+                d /= fmax(z->theta, 1e-6);
+            d2 += d * d;
+        }
+        j += z->prox * d2 / (LK_PROX_STEP * LK_PROX_STEP);
     }
     return j;
 }
 
-/* From (*phi, *r_lod) when `start`, else from the best of a coarse grid over the whole range: a
- * compass search (Torczon 1997) down to steps of 1e-4. *best gets the objective without the
- * proximal term. */
-static void minimise(const sample *s, int count, double lo, double hi, double theta, int start, double *phi,
-                     double *r_lod, double *best)
+/* Compass search (Torczon 1997) from p with steps h, halved until every step is below 1e-4;
+ * returns the cost at the end. */
+static double compass(const search *z, double *p, double *h)
 {
-    search z = {s, count, theta, 0.0, 0.0, 0.0};
-    double bp = 0.0, br = 0.0, bj = INFINITY, hp = (hi - lo) / 8.0, hr = 0.1;
-    if (start) {
-        bp = z.p0 = clampd(*phi, lo, hi);
-        br = z.q0 = clampd(*r_lod, 0.0, 1.0);
-        bj = objective(s, count, bp, br);
-        z.prox = LK_PROX * bj;
-        hp = (hi - lo) / 32.0;
-        hr = 0.025;
-    } else {
-        for (int a = 0; a < 9; a++)
-            for (int b = 0; b <= 10; b++) {
-                double p = hi > lo ? lo + (hi - lo) * a / 8.0 : lo, q = b / 10.0;
-                double j = objective(s, count, p, q);
-                if (j < bj) {
-                    bj = j;
-                    bp = p;
-                    br = q;
-                }
-            }
-    }
-    while (hp > 1e-4 || hr > 1e-4) {
-        const double dp[4] = {hp, -hp, 0.0, 0.0}, dr[4] = {0.0, 0.0, hr, -hr};
-        int moved = 0;
-        for (int k = 0; k < 4; k++) {
-            double p = clampd(bp + dp[k], lo, hi), q = clampd(br + dr[k], 0.0, 1.0);
-            if (p == bp && q == br)
+    double best = cost(z, p);
+    for (;;) {
+        int small = 1, moved = 0;
+        for (int k = 0; k < z->dims; k++)
+            small &= h[k] <= 1e-4;
+        if (small)
+            break;
+        for (int k = 0; k < 2 * z->dims && !moved; k++) {
+            int dim = k / 2;
+            double q[5];
+            for (int m = 0; m < z->dims; m++)
+                q[m] = p[m];
+            q[dim] = clampd(p[dim] + (k & 1 ? -h[dim] : h[dim]), z->lo[dim], z->hi[dim]);
+            if (q[dim] == p[dim])
                 continue;
-            double j = cost(&z, p, q);
-            if (j < bj) {
-                bj = j;
-                bp = p;
-                br = q;
+            double j = cost(z, q);
+            if (j < best) {
+                best = j;
+                p[dim] = q[dim];
                 moved = 1;
-                break;
             }
         }
-        if (!moved) {
-            hp *= 0.5;
-            hr *= 0.5;
-        }
+        if (!moved)
+            for (int k = 0; k < z->dims; k++)
+                h[k] *= 0.5;
     }
-    *phi = bp;
-    *r_lod = br;
-    *best = objective(s, count, bp, br);
+    return best;
 }
 
-/* One cell; with `start`, the search begins at *u (phi / theta) and *r_lod of the neighbouring cell,
- * and both get this cell's solution. */
-static void fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, int start, double *u,
-                     double *r0, lk_cell *out)
+/* The samples of one cell: the truth of every (environment, orientation) and its frame. */
+typedef struct problem {
+    sample *s;
+    int count;
+    double wsum, theta, lo, hi, r;
+} problem;
+
+static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, problem *pb)
 {
     const lk_fit_options *o = &tr->opt;
     double theta = acos(clampd(nov, 0.0, 1.0));
@@ -236,13 +245,10 @@ static void fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, dou
     int side = o->points, nq_max = 2 * side * side, count = o->envs * o->rotations;
     qpoint *q = malloc((size_t)nq_max * sizeof *q);
     sample *s = calloc((size_t)count, sizeof *s);
-    out->t = 1.0f;
-    out->r_lod = (float)r;
-    out->err = out->err_karis = 0.0;
     if (!q || !s) {
         free(q);
         free(s);
-        return;
+        return 0;
     }
     int nq = lobe_points(&m, v, side, q);
     double fgd = 0.0;
@@ -278,65 +284,168 @@ static void fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, dou
             wsum += sp->weight;
         }
     }
-    out->err_karis = objective(s, count, theta, r) / wsum;
-    double lo = lobe == SS_LOOKUP_CHARLIE ? -(0.5 * M_PI - 0.5 * theta) + 0.02 : -0.5 * theta, hi = theta;
-    if (theta < 1e-6)
-        lo = hi = 0.0;
-    double phi = *u * theta, r_lod = *r0, best;
-    minimise(s, count, lo, hi, theta, start, &phi, &r_lod, &best);
-    *u = theta > 1e-6 ? phi / theta : 1.0;
-    *r0 = r_lod;
-    out->t = lerp_factor(phi, theta);
-    out->r_lod = (float)r_lod;
-    out->err = best / wsum;
     free(q);
-    free(s);
+    pb->s = s;
+    pb->count = count;
+    pb->wsum = wsum;
+    pb->theta = theta;
+    pb->r = r;
+    pb->lo = lobe == SS_LOOKUP_CHARLIE ? -(0.5 * M_PI - 0.5 * theta) + 0.02 : -0.5 * theta;
+    pb->hi = theta;
+    if (theta < 1e-6)
+        pb->lo = pb->hi = 0.0;
+    return 1;
+}
+
+static void search_init(const problem *pb, int taps, search *z)
+{
+    memset(z, 0, sizeof *z);
+    z->s = pb->s;
+    z->count = pb->count;
+    z->taps = taps;
+    z->dims = LK_DIMS(taps);
+    z->theta = pb->theta;
+    for (int k = 0; k < taps; k++) {
+        z->lo[2 * k] = pb->lo;
+        z->hi[2 * k] = pb->hi;
+        z->lo[2 * k + 1] = 0.0;
+        z->hi[2 * k + 1] = 1.0;
+    }
+    z->lo[4] = 0.0;
+    z->hi[4] = 1.0;
+}
+
+/* Solves one cell. p (parameters, angles as phi / theta on the way in and out) is the start
+ * when `start`; otherwise one tap starts from the best of a coarse grid, and two taps from the
+ * one-tap optimum split into a sharper and a blurrier fetch. */
+static void solve(const problem *pb, int taps, int start, double *p, lk_cell *out)
+{
+    search z;
+    search_init(pb, taps, &z);
+    double q[5], h[5];
+    for (int k = 0; k < z.dims; k++)
+        q[k] = k == 0 || k == 2 ? p[k] * pb->theta : p[k];
+    if (!start) {
+        double bj = INFINITY, g[2];
+        search z1;
+        search_init(pb, 1, &z1);
+        for (int a = 0; a < 9; a++)
+            for (int b = 0; b <= 10; b++) {
+                g[0] = pb->lo + (pb->hi - pb->lo) * a / 8.0;
+                g[1] = b / 10.0;
+                double j = objective(pb->s, pb->count, 1, g);
+                if (j < bj) {
+                    bj = j;
+                    q[0] = g[0];
+                    q[1] = g[1];
+                }
+            }
+        if (taps == 2) {
+            double h1[2] = {(pb->hi - pb->lo) / 8.0, 0.1};
+            compass(&z1, q, h1);
+            q[2] = q[0];
+            q[3] = clampd(q[1] + 0.1, 0.0, 1.0);
+            q[1] = clampd(q[1] - 0.1, 0.0, 1.0);
+            q[4] = 0.5;
+        }
+    }
+    for (int k = 0; k < z.dims; k++) {
+        q[k] = clampd(q[k], z.lo[k], z.hi[k]);
+        h[k] = k == 0 || k == 2 ? (pb->hi - pb->lo) / (start ? 32.0 : 8.0) : start ? 0.025 : 0.1;
+        z.p0[k] = q[k];
+    }
+    if (start)
+        z.prox = LK_PROX * objective(pb->s, pb->count, taps, q);
+    compass(&z, q, h);
+    double karis[2] = {pb->theta, pb->r};
+    out->taps = taps;
+    out->err_karis = objective(pb->s, pb->count, 1, karis) / pb->wsum;
+    out->err = objective(pb->s, pb->count, taps, q) / pb->wsum;
+    out->w = taps == 2 ? (float)q[4] : 1.0f;
+    for (int k = 0; k < taps; k++) {
+        out->t[k] = lerp_factor(q[2 * k], pb->theta);
+        out->r_lod[k] = (float)q[2 * k + 1];
+    }
+    if (taps == 1) {
+        out->t[1] = out->t[0];
+        out->r_lod[1] = out->r_lod[0];
+    }
+    for (int k = 0; k < z.dims; k++)
+        p[k] = k == 0 || k == 2 ? (pb->theta > 1e-6 ? q[k] / pb->theta : 1.0) : q[k];
+}
+
+static void cell_default(double r, int taps, lk_cell *c)
+{
+    memset(c, 0, sizeof *c);
+    c->taps = taps;
+    c->t[0] = c->t[1] = 1.0f;
+    c->r_lod[0] = c->r_lod[1] = (float)r;
+    c->w = taps == 2 ? 0.5f : 1.0f;
 }
 
 void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, lk_cell *out)
 {
-    double u = 1.0, r0 = r;
-    fit_cell(tr, lobe, nov, r, 0, &u, &r0, out);
+    problem pb;
+    double p[5] = {1.0, r, 1.0, r, 0.5};
+    cell_default(r, 1, out);
+    if (!problem_init(tr, lobe, nov, r, &pb))
+        return;
+    solve(&pb, 1, 0, p, out);
+    free(pb.s);
 }
 
-void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int row, lk_cell *cells)
+void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, lk_cell *cells)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
-    double r = lk_grid_r(row), u = 1.0, r0 = r;
+    double r = lk_grid_r(row), p[5] = {1.0, r, 1.0, r, 0.5};
     for (int i = n - 1; i >= 0; i--) {
         lk_cell *c = &cells[i];
-        c->t = 1.0f;
-        c->r_lod = (float)r;
-        c->err = c->err_karis = 0.0;
-        if (row >= LK_MIN_FIT_ROW)
-            fit_cell(tr, lobe, lk_grid_nov(i), r, i < n - 2, &u, &r0, c);
+        cell_default(r, taps, c);
+        problem pb;
+        if (row < LK_MIN_FIT_ROW || !problem_init(tr, lobe, lk_grid_nov(i), r, &pb))
+            continue;
+        solve(&pb, taps, i < n - 2, p, c);
+        free(pb.s);
     }
 }
 
 typedef struct table_job {
     const lk_training *tr;
-    float *table;
+    float *table, *table2;
     lk_cell *cells;
 } table_job;
 
+/* Job index: lobe, taps, row; the rough rows, which cost the most, first. */
 static void table_row(void *ctx, int index)
 {
     const table_job *j = ctx;
     const int n = SS_LOOKUP_TABLE_SIZE;
-    int lobe = index / n, row = n - 1 - index % n; /* the rough rows cost the most: first */
+    int lobe = index / (2 * n), taps = 1 + (index / n) % 2, row = n - 1 - index % n;
     lk_cell c[SS_LOOKUP_TABLE_SIZE];
-    lk_fit_row(j->tr, (ss_lookup_lobe)lobe, row, c);
+    lk_fit_row(j->tr, (ss_lookup_lobe)lobe, taps, row, c);
     for (int i = 0; i < n; i++) {
         size_t cell = (size_t)row * n + i;
-        j->table[cell * 4 + 2 * lobe] = c[i].t;
-        j->table[cell * 4 + 2 * lobe + 1] = c[i].r_lod;
+        if (taps == 1) {
+            j->table[cell * 4 + 2 * lobe] = c[i].t[0];
+            j->table[cell * 4 + 2 * lobe + 1] = c[i].r_lod[0];
+        } else {
+            float *q = j->table2 + ((size_t)lobe * n * n + cell) * 4;
+            q[0] = c[i].t[0];
+            q[1] = c[i].r_lod[0];
+            q[2] = c[i].t[1];
+            q[3] = c[i].r_lod[1];
+            j->table2[((size_t)2 * n * n + cell) * 4 + lobe] = c[i].w;
+        }
         if (j->cells)
-            j->cells[(size_t)lobe * n * n + cell] = c[i];
+            j->cells[((size_t)lobe * 2 + (taps - 1)) * n * n + cell] = c[i];
     }
 }
 
-void lk_fit_table(const lk_training *tr, float *table, lk_cell *cells)
+void lk_fit_table(const lk_training *tr, float *table, float *table2, lk_cell *cells)
 {
-    table_job j = {tr, table, cells};
-    ss_parallel_for(tr->opt.executor, tr->opt.threads, 2 * SS_LOOKUP_TABLE_SIZE, table_row, &j);
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    table_job j = {tr, table, table2, cells};
+    for (int k = 0; k < n * n; k++) /* the weights block's unused channels */
+        table2[((size_t)2 * n * n + k) * 4 + 2] = table2[((size_t)2 * n * n + k) * 4 + 3] = 0.0f;
+    ss_parallel_for(tr->opt.executor, tr->opt.threads, 4 * n, table_row, &j);
 }

@@ -61,23 +61,26 @@ void lk_training_free(lk_training *tr);
 /* The smooth part of an environment's radiance (caps excluded) in unit direction d. */
 double lk_env_smooth(const lk_env *e, const double d[3]);
 
-/* Result of one table cell: the fetch (t of mix(n, R, t) and the roughness whose level to read)
- * and the weighted mean absolute error relative to the environments' means, fitted and karis. */
+/* Result of one table cell: the fetch (tap k: t[k] of mix(n, R, t) and the roughness r_lod[k]
+ * whose level to read; tap 0 weighs w, tap 1 weighs 1 - w) and the weighted mean absolute error
+ * relative to the environments' means, of this fetch and of the karis fetch. */
 typedef struct lk_cell {
-    float t, r_lod;
+    int taps;
+    float t[2], r_lod[2], w;
     double err, err_karis;
 } lk_cell;
 
-/* Fits one cell alone: lobe at (n.v, r), from a coarse grid over the whole range. */
+/* Fits one cell alone (one tap): lobe at (n.v, r), from a coarse grid over the whole range. */
 void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, lk_cell *out);
 
-/* Fits row `row` of the table (r = lk_grid_r(row)) into cells[SS_LOOKUP_TABLE_SIZE], as
- * lk_fit_table does: from n.v = 1 down, each cell starting at its neighbour's solution. */
-void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int row, lk_cell *cells);
+/* Fits row `row` (r = lk_grid_r(row)) of the 1- or 2-tap table into cells[SS_LOOKUP_TABLE_SIZE],
+ * as lk_fit_table does: from n.v = 1 down, each cell starting at its neighbour's solution. */
+void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, lk_cell *cells);
 
-/* Fits the whole table (layout of splitsum/lookup.h) into `table`; `cells` (may be NULL) gets
- * SS_LOOKUP_TABLE_SIZE^2 * 2 results, GGX then Charlie. Bit-identical for any thread count. */
-void lk_fit_table(const lk_training *tr, float *table, lk_cell *cells);
+/* Fits both tables (layouts of splitsum/lookup.h) into `table` (N^2 * 4 floats) and `table2`
+ * (3 N^2 * 4); `cells` (may be NULL) gets 4 N^2 results: GGX 1 tap, GGX 2 taps, Charlie 1 tap,
+ * Charlie 2 taps. Bit-identical for any thread count. */
+void lk_fit_table(const lk_training *tr, float *table, float *table2, lk_cell *cells);
 
 /* The table grid: n.v and r of texel index i (the n.v = 0 column is fitted at a small n.v). */
 double lk_grid_nov(int i);

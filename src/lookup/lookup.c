@@ -25,7 +25,13 @@ const float *ss_lookup_fitted_table(void)
     return ss_lookup_table_data;
 }
 
-void ss_lookup_fitted_sample(float nov, float r, float out[4])
+const float *ss_lookup_fitted_table2(void)
+{
+    return ss_lookup_table2_data;
+}
+
+/* Bilinear, clamped fetch of an N x N block of 4-channel texels with "endpoints" axes. */
+static void block_sample(const float *block, float nov, float r, float out[4])
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
     float x = (nov < 0.0f ? 0.0f : nov > 1.0f ? 1.0f : nov) * (float)(n - 1);
@@ -36,12 +42,23 @@ void ss_lookup_fitted_sample(float nov, float r, float out[4])
     if (j0 > n - 2)
         j0 = n - 2;
     float fx = x - (float)i0, fy = y - (float)j0;
-    const float *p00 = ss_lookup_table_data + ((size_t)j0 * n + i0) * 4, *p10 = p00 + 4;
+    const float *p00 = block + ((size_t)j0 * n + i0) * 4, *p10 = p00 + 4;
     const float *p01 = p00 + (size_t)n * 4, *p11 = p01 + 4;
     for (int c = 0; c < 4; c++) {
         float top = p00[c] + fx * (p10[c] - p00[c]), bot = p01[c] + fx * (p11[c] - p01[c]);
         out[c] = top + fy * (bot - top);
     }
+}
+
+void ss_lookup_fitted_sample(float nov, float r, float out[4])
+{
+    block_sample(ss_lookup_table_data, nov, r, out);
+}
+
+void ss_lookup_fitted_sample2(int block, float nov, float r, float out[4])
+{
+    const size_t n = SS_LOOKUP_TABLE_SIZE;
+    block_sample(ss_lookup_table2_data + (size_t)(block < 0 ? 0 : block > 2 ? 2 : block) * n * n * 4, nov, r, out);
 }
 
 /* normalize((1 - t) a + t b) */
@@ -62,7 +79,8 @@ static float saturate(float x)
     return x < 0.0f ? 0.0f : x > 1.0f ? 1.0f : x;
 }
 
-int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, const float n[3], const float v[3], float r, ss_lookup_tap *tap)
+int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
+                   ss_lookup_tap *tap)
 {
     float nv = n[0] * v[0] + n[1] * v[1] + n[2] * v[2];
     float refl[3];
@@ -89,6 +107,18 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, const float n[3], const 
     }
     case SS_LOOKUP_FITTED: {
         float t[4];
+        if (taps == 2) {
+            float w[4];
+            ss_lookup_fitted_sample2(lobe == SS_LOOKUP_CHARLIE ? 1 : 0, nv, r, t);
+            ss_lookup_fitted_sample2(2, nv, r, w);
+            float w0 = saturate(w[lobe == SS_LOOKUP_CHARLIE ? 1 : 0]);
+            for (int k = 0; k < 2; k++) {
+                mix_dir(n, refl, t[2 * k], tap[k].dir);
+                tap[k].r_lod = saturate(t[2 * k + 1]);
+                tap[k].weight = k == 0 ? w0 : 1.0f - w0;
+            }
+            return 2;
+        }
         ss_lookup_fitted_sample(nv, r, t);
         int k = lobe == SS_LOOKUP_CHARLIE ? 2 : 0;
         mix_dir(n, refl, t[k], tap->dir);

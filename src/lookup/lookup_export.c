@@ -6,24 +6,37 @@
 #include "io/formats.h"
 #include "lookup/lookup_table.h"
 
-ss_status ss_lookup_table_image(ss_image *out, ss_error *err)
+ss_status ss_lookup_table_image(int taps, ss_image *out, ss_error *err)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
-    ss_status st = ss_image_alloc(out, n, n, 4, err);
+    if (taps != 1 && taps != 2)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "lookup: %d taps (1 or 2)", taps);
+    ss_status st = ss_image_alloc(out, n, taps == 1 ? n : 3 * n, 4, err);
     if (st == SS_OK)
-        memcpy(out->data, ss_lookup_table_data, sizeof ss_lookup_table_data);
+        memcpy(out->data, taps == 1 ? ss_lookup_table_data : ss_lookup_table2_data,
+               taps == 1 ? sizeof ss_lookup_table_data : sizeof ss_lookup_table2_data);
     return st;
 }
 
-int ss_lookup_json(char *buf, size_t n)
+int ss_lookup_json(int taps, char *buf, size_t n)
 {
-    int w = snprintf(buf, n,
-                     "{\"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness\", \"endpoints\": true, "
-                     "\"channels\": [\"t_ggx\", \"r_lod_ggx\", \"t_charlie\", \"r_lod_charlie\"], "
-                     "\"direction\": \"normalize(mix(n, R, t)), R = reflect(-v, n)\", "
-                     "\"lod\": \"the LD cube's mapping of r_lod\", \"sampling\": \"bilinear, clamp to edge, "
-                     "uv = (0.5 + x (size - 1)) / size\"}",
-                     SS_LOOKUP_TABLE_SIZE);
+    int w = taps == 2
+                ? snprintf(buf, n,
+                           "{\"taps\": 2, \"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness, in each of 3 blocks "
+                           "of rows\", \"endpoints\": true, \"blocks\": [[\"t0_ggx\", \"r_lod0_ggx\", \"t1_ggx\", "
+                           "\"r_lod1_ggx\"], [\"t0_charlie\", \"r_lod0_charlie\", \"t1_charlie\", \"r_lod1_charlie\"], "
+                           "[\"w_ggx\", \"w_charlie\", \"0\", \"0\"]], \"weights\": \"tap 0 w, tap 1 1 - w\", "
+                           "\"direction\": \"normalize(mix(n, R, t)), R = reflect(-v, n)\", "
+                           "\"lod\": \"the LD cube's mapping of r_lod\", \"sampling\": \"bilinear, clamp to edge, "
+                           "u = (0.5 + x (size - 1)) / size, v = (b size + 0.5 + y (size - 1)) / (3 size) in block b\"}",
+                           SS_LOOKUP_TABLE_SIZE)
+                : snprintf(buf, n,
+                           "{\"taps\": 1, \"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness\", \"endpoints\": true, "
+                           "\"channels\": [\"t_ggx\", \"r_lod_ggx\", \"t_charlie\", \"r_lod_charlie\"], "
+                           "\"direction\": \"normalize(mix(n, R, t)), R = reflect(-v, n)\", "
+                           "\"lod\": \"the LD cube's mapping of r_lod\", \"sampling\": \"bilinear, clamp to edge, "
+                           "uv = (0.5 + x (size - 1)) / size\"}",
+                           SS_LOOKUP_TABLE_SIZE);
     return w >= 0 && (size_t)w < n ? w : -1;
 }
 
@@ -43,12 +56,20 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
                 " * level = the LD cube's mapping of r_lod. Upload rows in order as an RGBA32F (or RGBA16F)\n"
                 " * texture; sample bilinearly, clamp to edge, at uv = (0.5 + x (N - 1)) / N. */\n",
             n, n, n, n - 1, n - 1);
-    fprintf(fp, "#define %s_SIZE %d\n\nstatic const float %s[%d] = {\n", ident, n, ident, n * n * 4);
-    for (int i = 0; i < n * n; i++) {
-        const float *p = ss_lookup_table_data + (size_t)i * 4;
-        fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
+    fprintf(fp, "/* %s_2tap: the 2-tap table, %d x %d: three %d x %d blocks of rows, GGX (t0, r_lod0, t1, r_lod1),\n"
+                " * Charlie (the same), weights (w_ggx, w_charlie, 0, 0); tap 0 weighs w, tap 1 weighs 1 - w. */\n",
+            ident, n, 3 * n, n, n);
+    fprintf(fp, "#define %s_SIZE %d\n", ident, n);
+    for (int t = 1; t <= 2; t++) {
+        const float *data = t == 1 ? ss_lookup_table_data : ss_lookup_table2_data;
+        int texels = (t == 1 ? 1 : 3) * n * n;
+        fprintf(fp, "\nstatic const float %s%s[%d] = {\n", ident, t == 1 ? "" : "_2tap", texels * 4);
+        for (int i = 0; i < texels; i++) {
+            const float *p = data + (size_t)i * 4;
+            fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
+        }
+        fprintf(fp, "};\n");
     }
-    fprintf(fp, "};\n");
     if (ferror(fp)) {
         ss_atomic_abort(&f);
         return ss_error_set(err, SS_ERR_IO, "%s: write failed", path);

@@ -50,6 +50,18 @@ static void specular_ab(const render_job *j, const float t[4], double *a, double
     }
 }
 
+/* The weighted sum of a lookup's trilinear LD fetches. */
+static void ld_fetch(const ss_cubemap *cm, ss_mapping mapping, const ss_lookup_tap *tap, int taps, float out[4])
+{
+    out[0] = out[1] = out[2] = out[3] = 0.0f;
+    for (int k = 0; k < taps; k++) {
+        float ld[4];
+        ss_cubemap_sample_trilinear(cm, (float)rd_lod_from_roughness(mapping, tap[k].r_lod, cm->levels), tap[k].dir, ld);
+        for (int c = 0; c < 4; c++)
+            out[c] += tap[k].weight * ld[c];
+    }
+}
+
 /* The real-time shader: every lookup as a GPU would make it (render.h, docs/shading.md). */
 static void shade_split(const render_job *j, ss_lookup lookup, int kind, double r, const double n[3], float out[3])
 {
@@ -62,18 +74,18 @@ static void shade_split(const render_job *j, ss_lookup lookup, int kind, double 
     float t[4], ld[4];
     rd_lut_sample(&s->lut, &s->lut_opt, nvc, r, t);
     double rgb[3] = {0, 0, 0};
-    ss_lookup_tap tap;
+    ss_lookup_tap tap[SS_LOOKUP_MAX_TAPS];
+    int taps = j->opt->taps > 1 ? j->opt->taps : 1;
     if (kind == SS_RENDER_SHEEN) {
-        ss_lookup_eval(lookup, SS_LOOKUP_CHARLIE, nf, v, (float)r, &tap);
+        int nt = ss_lookup_eval(lookup, SS_LOOKUP_CHARLIE, taps, nf, v, (float)r, tap);
         if (j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
-            memcpy(tap.dir, nf, sizeof tap.dir);
-        ss_cubemap_sample_trilinear(&s->charlie, (float)rd_lod_from_roughness(s->charlie_mapping, tap.r_lod, s->charlie.levels),
-                                    tap.dir, ld);
+            memcpy(tap[0].dir, nf, sizeof tap[0].dir);
+        ld_fetch(&s->charlie, s->charlie_mapping, tap, nt, ld);
         for (int c = 0; c < 3; c++)
             rgb[c] = m.sheen[c] * ld[c] * t[j->lut_charlie];
     } else {
-        ss_lookup_eval(lookup, SS_LOOKUP_GGX, nf, v, (float)r, &tap);
-        ss_cubemap_sample_trilinear(&s->ggx, (float)rd_lod_from_roughness(s->ggx_mapping, tap.r_lod, s->ggx.levels), tap.dir, ld);
+        int nt = ss_lookup_eval(lookup, SS_LOOKUP_GGX, taps, nf, v, (float)r, tap);
+        ld_fetch(&s->ggx, s->ggx_mapping, tap, nt, ld);
         double a, b;
         specular_ab(j, t, &a, &b);
         for (int c = 0; c < 3; c++)
@@ -282,6 +294,8 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: no materials selected");
     if (opt->diffuse == SS_RENDER_DIFFUSE_CUBE && (opt->materials & SS_RENDER_DIELECTRIC) && !set->lambert.data)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: Lambert diffuse needs a Lambert irradiance cube");
+    if (opt->taps < 0 || opt->taps > SS_LOOKUP_MAX_TAPS)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d taps outside 1..%d", opt->taps, SS_LOOKUP_MAX_TAPS);
     if (opt->lookups < 0 || opt->lookups > SS_RENDER_MAX_LOOKUPS)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d lookups outside 0..%d", opt->lookups, SS_RENDER_MAX_LOOKUPS);
     res->lookups = opt->lookups > 0 ? opt->lookups : 1;

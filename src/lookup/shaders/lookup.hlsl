@@ -1,7 +1,8 @@
-// splitsum's fitted lookup in HLSL (the same function as lookup.glsl; docs/shading.md).
-// SplitsumLookup: lookup.ktx2 as a 32 x 32 RGBA float texture; LinearClamp: MIN_MAG_MIP_LINEAR,
-// clamp. R = reflect(-v, n). Returns the fetch direction (xyz) and the roughness whose LD level
-// to read (w); lobe 0 GGX, lobe 1 Charlie.
+// splitsum's fitted lookup in HLSL (the same functions as lookup.glsl; docs/shading.md).
+// SplitsumLookup: lookup.ktx2 (32 x 32); SplitsumLookup2: lookup2.ktx2 (32 x 96); LinearClamp:
+// MIN_MAG_MIP_LINEAR, clamp. R = reflect(-v, n); lobe 0 GGX, lobe 1 Charlie.
+
+// One tap: the fetch direction (xyz) and the roughness whose LD level to read (w).
 float4 SplitsumLookup1(float3 n, float3 R, float NdotV, float roughness, int lobe)
 {
     const float size = 32.0;
@@ -10,4 +11,26 @@ float4 SplitsumLookup1(float3 n, float3 R, float NdotV, float roughness, int lob
     float lerpFactor = lobe == 0 ? t.x : t.z;
     float rLod = saturate(lobe == 0 ? t.y : t.w);
     return float4(normalize(lerp(n, R, lerpFactor)), rLod);
+}
+
+// Two taps: tap k's direction and roughness; LD = w0 LD(tap 0) + (1 - w0) LD(tap 1) with
+// w0 = SplitsumLookup2Weight.
+float4 SplitsumLookup2Tap(float3 n, float3 R, float NdotV, float roughness, int lobe, int k)
+{
+    const float size = 32.0;
+    float u = (0.5 + saturate(NdotV) * (size - 1.0)) / size;
+    float y = 0.5 + saturate(roughness) * (size - 1.0);
+    float4 t = SplitsumLookup2.SampleLevel(LinearClamp, float2(u, (lobe * size + y) / (3.0 * size)), 0);
+    float lerpFactor = k == 0 ? t.x : t.z;
+    float rLod = saturate(k == 0 ? t.y : t.w);
+    return float4(normalize(lerp(n, R, lerpFactor)), rLod);
+}
+
+float SplitsumLookup2Weight(float NdotV, float roughness, int lobe)
+{
+    const float size = 32.0;
+    float u = (0.5 + saturate(NdotV) * (size - 1.0)) / size;
+    float y = 0.5 + saturate(roughness) * (size - 1.0);
+    float4 w = SplitsumLookup2.SampleLevel(LinearClamp, float2(u, (2.0 * size + y) / (3.0 * size)), 0);
+    return saturate(lobe == 0 ? w.x : w.y);
 }
