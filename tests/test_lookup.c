@@ -1,6 +1,7 @@
 /* The lookups (splitsum/lookup.h): the peers' formulas at their known limits, the white furnace
- * for every lookup, the fitted table regenerated bit for bit from the fitter, and the fitted
- * lookup measured against karis and filament on an environment outside its training set. */
+ * for every lookup, the fitted tables regenerated bit for bit from the fitter, and the fitted
+ * lookup measured against karis and filament (and 2 taps against 1) on an environment outside
+ * its training set. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -107,6 +108,26 @@ static int render_all(const ss_cubemap *env, int size, int samples, unsigned mat
     return st == SS_OK;
 }
 
+static int render_fitted2(const ss_cubemap *env, int size, int samples, ss_render_result *res)
+{
+    ss_error err;
+    ss_error_clear(&err);
+    ss_render_set set;
+    if (ss_render_set_from_environment(env, env->size, 32, 0, NULL, &set, &err) != SS_OK)
+        return 0;
+    ss_render_options ro;
+    ss_render_options_default(&ro);
+    ro.size = size;
+    ro.samples = samples;
+    ro.materials = SS_RENDER_METAL;
+    ro.lookups = 1;
+    ro.lookup[0] = SS_LOOKUP_FITTED;
+    ro.taps = 2;
+    ss_status st = ss_render(&set, &ro, res, &err);
+    ss_render_set_free(&set);
+    return st == SS_OK;
+}
+
 static void test_furnace(int small)
 {
     ss_cubemap env;
@@ -170,6 +191,18 @@ static void test_beats_peers(int small)
     CHECK(l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_KARIS][0] && l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_FILAMENT][0]);
     CHECK(l1[SS_LOOKUP_FITTED][1] < 0.8 * l1[SS_LOOKUP_KARIS][1]);
     ss_render_result_free(&res);
+    /* the 2-tap GGX lookup improves on the 1-tap one */
+    double two = 0.0;
+    if (render_fitted2(&sky, small ? 96 : 144, small ? 96 : 384, &res)) {
+        for (int s = 0; s < res.spheres; s++)
+            if (res.sphere[0][s].roughness >= 0.55)
+                two += res.sphere[0][s].rel_l1;
+        printf("sum of rel_l1 (metal r >= 0.6), fitted 2 taps: %.3f\n", two);
+        CHECK(two < l1[SS_LOOKUP_FITTED][0]);
+        ss_render_result_free(&res);
+    } else {
+        CHECK(0);
+    }
     ss_cubemap_free(&sky);
 }
 
