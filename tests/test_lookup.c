@@ -84,7 +84,9 @@ static void fill_constant(ss_cubemap *cm, float value)
         cm->level[0][4 * i] = cm->level[0][4 * i + 1] = cm->level[0][4 * i + 2] = value;
 }
 
-static int render_all(const ss_cubemap *env, int size, int samples, unsigned materials, ss_render_result *res)
+/* Renders `materials` on env with the given lookups (all five when count is 0) and taps. */
+static int render_lookups(const ss_cubemap *env, int size, int samples, unsigned materials, int count,
+                          ss_lookup only, int taps, ss_render_result *res)
 {
     ss_error err;
     ss_error_clear(&err);
@@ -98,9 +100,10 @@ static int render_all(const ss_cubemap *env, int size, int samples, unsigned mat
     ro.size = size;
     ro.samples = samples;
     ro.materials = materials;
-    ro.lookups = SS_LOOKUP_COUNT;
-    for (int k = 0; k < SS_LOOKUP_COUNT; k++)
-        ro.lookup[k] = (ss_lookup)k;
+    ro.taps = taps;
+    ro.lookups = count ? count : SS_LOOKUP_COUNT;
+    for (int k = 0; k < ro.lookups; k++)
+        ro.lookup[k] = count ? only : (ss_lookup)k;
     ss_status st = ss_render(&set, &ro, res, &err);
     if (st != SS_OK)
         fprintf(stderr, "render: %s\n", err.message);
@@ -108,24 +111,14 @@ static int render_all(const ss_cubemap *env, int size, int samples, unsigned mat
     return st == SS_OK;
 }
 
+static int render_all(const ss_cubemap *env, int size, int samples, unsigned materials, ss_render_result *res)
+{
+    return render_lookups(env, size, samples, materials, 0, SS_LOOKUP_KARIS, 1, res);
+}
+
 static int render_fitted2(const ss_cubemap *env, int size, int samples, ss_render_result *res)
 {
-    ss_error err;
-    ss_error_clear(&err);
-    ss_render_set set;
-    if (ss_render_set_from_environment(env, env->size, 32, 0, NULL, &set, &err) != SS_OK)
-        return 0;
-    ss_render_options ro;
-    ss_render_options_default(&ro);
-    ro.size = size;
-    ro.samples = samples;
-    ro.materials = SS_RENDER_METAL;
-    ro.lookups = 1;
-    ro.lookup[0] = SS_LOOKUP_FITTED;
-    ro.taps = 2;
-    ss_status st = ss_render(&set, &ro, res, &err);
-    ss_render_set_free(&set);
-    return st == SS_OK;
+    return render_lookups(env, size, samples, SS_RENDER_METAL, 1, SS_LOOKUP_FITTED, 2, res);
 }
 
 static void test_furnace(int small)
@@ -207,11 +200,19 @@ static void test_beats_peers(int small)
 }
 
 /* Rows of the committed tables, refitted: the same bits (1 tap: a GGX and a Charlie row; 2 taps:
- * a GGX row). */
-static void test_regenerate(void)
+ * a GGX row). Under the sanitizers (small) a reduced training set only runs the fitter through
+ * every path, as the full one would take minutes there. */
+static void test_regenerate(int small)
 {
     lk_fit_options o;
     lk_fit_options_default(&o);
+    if (small) {
+        o.envs = 4;
+        o.rotations = 3;
+        o.ggx_size = 32;
+        o.charlie_size = 8;
+        o.points = 6;
+    }
     lk_training tr;
     ss_error err;
     ss_error_clear(&err);
@@ -237,16 +238,20 @@ static void test_regenerate(void)
                     want[k] = ss_lookup_fitted_table2()[((size_t)lobe * n * n + cell) * 4 + k];
                 want[4] = ss_lookup_fitted_table2()[((size_t)2 * n * n + cell) * 4 + lobe];
             }
-            if (memcmp(want, got, (size_t)m * sizeof(float)) != 0) {
+            if (!small && memcmp(want, got, (size_t)m * sizeof(float)) != 0) {
                 fprintf(stderr, "lobe %d taps %d row %d col %d: table %a %a, refit %a %a\n", lobe, taps, row, i,
                         (double)want[0], (double)want[1], (double)got[0], (double)got[1]);
                 same = 0;
             }
-            /* and the fit improves on karis on its own training set */
-            CHECK(c[i].err <= c[i].err_karis + 1e-12);
+            /* and the fit improves on karis on its training set (a continuation need not on a tiny one) */
+            CHECK(small || c[i].err <= c[i].err_karis + 1e-12);
+            CHECK(isfinite(c[i].t[0]) && isfinite(c[i].t[1]) && c[i].w >= 0.0f && c[i].w <= 1.0f);
         }
         CHECK_MSG(same, "%s %d-tap row %d does not regenerate bit for bit", lobe ? "charlie" : "ggx", taps, row);
     }
+    if (small)
+        printf("test_lookup: the bit-for-bit refit is left out under the sanitizers (SS_SANITIZED): the fitter ran "
+               "on a reduced training set\n");
     lk_training_free(&tr);
 }
 
@@ -256,9 +261,6 @@ int main(void)
     test_formulas();
     test_furnace(small);
     test_beats_peers(small);
-    if (getenv("SS_VALGRIND"))
-        printf("test_lookup: the bit-for-bit refit is left out under valgrind (SS_VALGRIND)\n");
-    else
-        test_regenerate();
+    test_regenerate(small);
     return test_finish("test_lookup");
 }
