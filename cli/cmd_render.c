@@ -32,7 +32,7 @@ static void render_usage(FILE *out)
             "                      where the shader reads the LD cubes (splitsum/lookup.h); one strip\n"
             "                      and one error table per lookup, against the same ground truth\n"
             "  --taps K            the fitted lookup's variant: 1 (default) or 2 LD fetches per lobe\n"
-            "  --dominant-direction  the same as --lookup filament\n"
+            "  --dominant-direction  the same as --lookup filament (not with --lookup)\n"
             "  --sheen-at-normal   the peers' Charlie fetch at n instead of R (the Khronos viewer's)\n"
             "  --diffuse sh|cube   dielectric diffuse from the L2 SH (default) or the Lambert cube\n"
             "  --exposure EV       exposure in stops (default 0)\n"
@@ -259,6 +259,10 @@ int cmd_render(int argc, char **argv)
     if (!in || !out) {
         cli_error("render: needs a bake folder or an environment and -o OUT.png");
         render_usage(stderr);
+        return CLI_USAGE;
+    }
+    if (ro.dominant_direction && ro.lookups > 0) {
+        cli_error("render: --dominant-direction is --lookup filament; give one or the other");
         return CLI_USAGE;
     }
     if (ro.size < 8 * ro.cols) {

@@ -73,6 +73,8 @@ check "[ $? -eq 2 ] && [ ! -e '$out/bad4.png' ]"
 check "[ $? -eq 2 ] && [ ! -e '$out/bad5.png' ]"
 "$SPLITSUM" render builtin:sky -o "$out/bad6.png" --lookup fitted --taps 3 > /dev/null 2>&1
 check "[ $? -eq 2 ] && [ ! -e '$out/bad6.png' ]"
+"$SPLITSUM" render builtin:sky -o "$out/bad7.png" --lookup fitted --dominant-direction > /dev/null 2>&1
+check "[ $? -eq 2 ] && [ ! -e '$out/bad7.png' ]"
 # the 2-tap variant: a different split-sum, the same truth
 "$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/t2.png" --json "$out/t2.json" --size $size --samples $samples \
     --lookup fitted --taps 2 > "$out/t2.log" 2>&1

@@ -6,8 +6,9 @@
  * FGD * LD_e(d, r_lod) with FGD = Int f (n.l) dl. The fit picks the fetch direction d (an angle
  * phi from n towards R in the plane of incidence, negative on the view side) and r_lod that
  * minimise sum_e,Q |LD_e(d, r_lod) - T / FGD| / mean_e: the shaded error relative to each
- * environment's mean radiance, in L1 as the project's rel_l1 measures it. There is no free scale: with LD normalised, a constant
- * environment is reproduced whatever d and r_lod are, so the white furnace stays exact.
+ * environment's mean radiance, in L1 as the project's rel_l1 measures it. There is no free
+ * scale: with LD normalised, a constant environment is reproduced whatever d and r_lod are, so
+ * the white furnace stays exact. Two taps blend two such fetches with weights w and 1 - w.
  *
  * T is a deterministic quadrature: the smooth part by the lobe's own sampling strategies on a
  * stratified points x points grid (balance heuristic when there are two: Veach 1997), each cap
@@ -23,7 +24,7 @@
 #include "lookup/fit.h"
 #include "splitsum/render.h"
 
-#define LK_MIN_FIT_ROW 3 /* rows r < 3/31: the lobe is below the 128 cube's texels; karis there */
+#define LK_MIN_FIT_ROW 3 /* rows r < 3/31: the lobe is about a texel of the 256 cube wide; karis there */
 
 double lk_grid_nov(int i)
 {
