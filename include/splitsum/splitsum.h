@@ -16,6 +16,7 @@
 #include "splitsum/fastfilter.h"
 #include "splitsum/image.h"
 #include "splitsum/io.h"
+#include "splitsum/lookup.h"
 #include "splitsum/lut.h"
 #include "splitsum/metrics.h"
 #include "splitsum/parallel.h"
