@@ -90,8 +90,8 @@ static void rotate_t(const double m[9], const double a[3], double out[3])
         out[r] = m[r] * a[0] + m[3 + r] * a[1] + m[6 + r] * a[2];
 }
 
-/* Int over the cap of f (n.l), local frame: an equal-solid-angle Fibonacci set of points
- * (the same construction that splats the cap into the cube, src/lookup/fit_env.c). */
+/* Int over the cap of f (n.l), local frame: the cap's equal-solid-angle point set (the same
+ * one that splats the cap into the cube). */
 static double cap_integral(const rd_material *m, const double v[3], const double c[3], double cos_radius, double lobe_width)
 {
     double sin_radius = sqrt(fmax(0.0, 1.0 - cos_radius * cos_radius));
@@ -100,22 +100,12 @@ static double cap_integral(const rd_material *m, const double v[3], const double
     double radius = acos(cos_radius), ratio = radius / lobe_width;
     int n = (int)ceil(48.0 * ratio * ratio);
     n = n < 48 ? 48 : n > 1024 ? 1024 : n;
-    double ax[3] = {fabs(c[0]) < 0.9 ? 1.0 : 0.0, fabs(c[0]) < 0.9 ? 0.0 : 1.0, 0.0}, t1[3], t2[3];
-    t1[0] = c[1] * ax[2] - c[2] * ax[1];
-    t1[1] = c[2] * ax[0] - c[0] * ax[2];
-    t1[2] = c[0] * ax[1] - c[1] * ax[0];
-    double len = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
-    for (int k = 0; k < 3; k++)
-        t1[k] /= len;
-    t2[0] = c[1] * t1[2] - c[2] * t1[1];
-    t2[1] = c[2] * t1[0] - c[0] * t1[2];
-    t2[2] = c[0] * t1[1] - c[1] * t1[0];
-    double golden = M_PI * (3.0 - sqrt(5.0)), sum = 0.0;
+    lk_cap_points pts;
+    lk_cap_points_init(&pts, c, cos_radius, n);
+    double sum = 0.0;
     for (int i = 0; i < n; i++) {
-        double z = 1.0 - (1.0 - cos_radius) * (i + 0.5) / n, s = sqrt(fmax(0.0, 1.0 - z * z)), phi = golden * i;
         double l[3], f[3];
-        for (int k = 0; k < 3; k++)
-            l[k] = z * c[k] + s * (cos(phi) * t1[k] + sin(phi) * t2[k]);
+        lk_cap_point(&pts, i, l);
         rd_brdf_cos(m, v, l, f);
         sum += f[0];
     }

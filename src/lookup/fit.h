@@ -58,6 +58,15 @@ void lk_fit_options_default(lk_fit_options *o);
 ss_status lk_training_build(const lk_fit_options *o, lk_training *tr, ss_error *err);
 void lk_training_free(lk_training *tr);
 
+/* An equal-solid-angle Fibonacci set of n points over the cap of unit axis c: rings uniform in
+ * the cosine, azimuths by the golden angle. Shared by the cap's rasterisation and its truth. */
+typedef struct lk_cap_points {
+    double c[3], t1[3], t2[3], cos_radius;
+    long n;
+} lk_cap_points;
+void lk_cap_points_init(lk_cap_points *p, const double c[3], double cos_radius, long n);
+void lk_cap_point(const lk_cap_points *p, long i, double d[3]);
+
 /* The smooth part of an environment's radiance (caps excluded) in unit direction d. */
 double lk_env_smooth(const lk_env *e, const double d[3]);
 

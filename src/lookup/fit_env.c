@@ -133,9 +133,34 @@ static void raster_row(void *ctx, int index)
     }
 }
 
-/* Splats a cap with an equal-solid-angle Fibonacci set of points, each carrying its share of
- * the cap's flux divided by the solid angle of the texel it falls in: the flux is exact at any
- * face size, as the built-in sky's sun (src/io/sky.c). */
+void lk_cap_points_init(lk_cap_points *p, const double c[3], double cos_radius, long n)
+{
+    memcpy(p->c, c, sizeof p->c);
+    p->cos_radius = cos_radius;
+    p->n = n;
+    double ax[3] = {fabs(c[0]) < 0.9 ? 1.0 : 0.0, fabs(c[0]) < 0.9 ? 0.0 : 1.0, 0.0};
+    p->t1[0] = c[1] * ax[2] - c[2] * ax[1];
+    p->t1[1] = c[2] * ax[0] - c[0] * ax[2];
+    p->t1[2] = c[0] * ax[1] - c[1] * ax[0];
+    double l = sqrt(p->t1[0] * p->t1[0] + p->t1[1] * p->t1[1] + p->t1[2] * p->t1[2]);
+    for (int k = 0; k < 3; k++)
+        p->t1[k] /= l;
+    p->t2[0] = c[1] * p->t1[2] - c[2] * p->t1[1];
+    p->t2[1] = c[2] * p->t1[0] - c[0] * p->t1[2];
+    p->t2[2] = c[0] * p->t1[1] - c[1] * p->t1[0];
+}
+
+void lk_cap_point(const lk_cap_points *p, long i, double d[3])
+{
+    double z = 1.0 - (1.0 - p->cos_radius) * ((double)i + 0.5) / (double)p->n, s = sqrt(fmax(0.0, 1.0 - z * z));
+    double phi = M_PI * (3.0 - sqrt(5.0)) * (double)i;
+    for (int k = 0; k < 3; k++)
+        d[k] = z * p->c[k] + s * (cos(phi) * p->t1[k] + sin(phi) * p->t2[k]);
+}
+
+/* Splats a cap with its equal-solid-angle point set, each point carrying its share of the
+ * cap's flux divided by the solid angle of the texel it falls in: the flux is exact at any face
+ * size, as the built-in sky's sun (src/io/sky.c). */
 static void splat_cap(ss_cubemap *cm, const lk_cap *c)
 {
     int w = cm->size;
@@ -144,24 +169,13 @@ static void splat_cap(ss_cubemap *cm, const lk_cap *c)
     long n = (long)(4.0 * omega / texel);
     if (n < 256)
         n = 256;
-    double t1[3], t2[3], ax[3] = {fabs(c->dir[0]) < 0.9 ? 1.0 : 0.0, fabs(c->dir[0]) < 0.9 ? 0.0 : 1.0, 0.0};
-    t1[0] = c->dir[1] * ax[2] - c->dir[2] * ax[1];
-    t1[1] = c->dir[2] * ax[0] - c->dir[0] * ax[2];
-    t1[2] = c->dir[0] * ax[1] - c->dir[1] * ax[0];
-    double l = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
-    for (int k = 0; k < 3; k++)
-        t1[k] /= l;
-    t2[0] = c->dir[1] * t1[2] - c->dir[2] * t1[1];
-    t2[1] = c->dir[2] * t1[0] - c->dir[0] * t1[2];
-    t2[2] = c->dir[0] * t1[1] - c->dir[1] * t1[0];
-    double share = c->radiance * omega / (double)n, golden = M_PI * (3.0 - sqrt(5.0));
+    lk_cap_points pts;
+    lk_cap_points_init(&pts, c->dir, c->cos_radius, n);
+    double share = c->radiance * omega / (double)n;
     for (long i = 0; i < n; i++) {
-        double z = 1.0 - (1.0 - c->cos_radius) * ((double)i + 0.5) / (double)n, s = sqrt(fmax(0.0, 1.0 - z * z));
-        double phi = golden * (double)i;
-        float d[3];
-        for (int k = 0; k < 3; k++)
-            d[k] = (float)(z * c->dir[k] + s * (cos(phi) * t1[k] + sin(phi) * t2[k]));
-        double u, v;
+        double dd[3], u, v;
+        lk_cap_point(&pts, i, dd);
+        float d[3] = {(float)dd[0], (float)dd[1], (float)dd[2]};
         int face = ss_dir_to_texel(d, w, &u, &v);
         int x = (int)u, y = (int)v;
         x = x < 0 ? 0 : x >= w ? w - 1 : x;
