@@ -7,13 +7,13 @@
  *
  * The training options are the defaults of lk_fit_options_default (src/lookup/fit_env.c);
  * changing them changes the table. */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "io/formats.h"
 #include "lookup/fit.h"
 
 static double now(void)
@@ -36,28 +36,31 @@ static void write_array(FILE *fp, const char *name, const char *size, const floa
     fprintf(fp, "};\n");
 }
 
+/* Through the library's atomic writer: a failed run never leaves half a table behind. */
 static int write_tables(const char *path, const float *table, const float *table2)
 {
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-        return 0;
-    FILE *fp = fopen(tmp, "w");
-    if (!fp) {
-        fprintf(stderr, "fit_lookup: %s: %s\n", tmp, strerror(errno));
+    ss_error err;
+    ss_error_clear(&err);
+    ss_atomic_file f;
+    if (ss_atomic_open(&f, path, &err) != SS_OK) {
+        fprintf(stderr, "fit_lookup: %s\n", err.message);
         return 0;
     }
     const int n = SS_LOOKUP_TABLE_SIZE;
-    fprintf(fp, "/* Written by tools/fit_lookup (src/lookup/fit.c): do not edit. The fitted lookup's tables,\n"
-                " * layouts in splitsum/lookup.h; row j at r = (j mod %d) / %d, column i at n.v = i / %d. */\n",
+    fprintf(f.fp, "/* Written by tools/fit_lookup (src/lookup/fit.c): do not edit. The fitted lookup's tables,\n"
+                  " * layouts in splitsum/lookup.h; row j at r = (j mod %d) / %d, column i at n.v = i / %d. */\n",
             n, n - 1, n - 1);
-    fprintf(fp, "#include \"lookup/lookup_table.h\"\n\n");
-    write_array(fp, "ss_lookup_table_data", "SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table, n, n);
-    fprintf(fp, "\n");
-    write_array(fp, "ss_lookup_table2_data", "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table2, 3 * n, n);
-    int bad = ferror(fp);
-    if (fclose(fp) != 0 || bad || rename(tmp, path) != 0) {
-        remove(tmp);
+    fprintf(f.fp, "#include \"lookup/lookup_table.h\"\n\n");
+    write_array(f.fp, "ss_lookup_table_data", "SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table, n, n);
+    fprintf(f.fp, "\n");
+    write_array(f.fp, "ss_lookup_table2_data", "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table2, 3 * n, n);
+    if (ferror(f.fp)) {
+        ss_atomic_abort(&f);
         fprintf(stderr, "fit_lookup: %s: write failed\n", path);
+        return 0;
+    }
+    if (ss_atomic_commit(&f, &err) != SS_OK) {
+        fprintf(stderr, "fit_lookup: %s\n", err.message);
         return 0;
     }
     return 1;
