@@ -39,6 +39,9 @@ static void bake_usage(FILE *out)
             "preview_ggx.png preview_source.png manifest.json.\n");
 }
 
+/* The fitted lookup's tables, 1 and 2 taps: file names indexed by taps - 1. */
+static const char *const lookup_files[2] = {"lookup.ktx2", "lookup2.ktx2"};
+
 /* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
 
 typedef struct progress {
@@ -225,7 +228,7 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
             lookup_json[0] = '\0';
         fprintf(fp, "    {\"file\": \"%s\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
                     "\"content\": \"the fitted LD lookup, %d tap%s (docs/shading.md)\", \"splitsum.lookup\": %s},\n",
-                taps == 1 ? "lookup.ktx2" : "lookup2.ktx2", taps, taps == 1 ? "" : "s", lookup_json[0] ? lookup_json : "null");
+                lookup_files[taps - 1], taps, taps == 1 ? "" : "s", lookup_json[0] ? lookup_json : "null");
     }
     fprintf(fp, "    {\"file\": \"lookup.h\", \"kind\": \"lookup\", \"format\": \"c\", "
                 "\"content\": \"both tables as C arrays\"},\n");
@@ -441,7 +444,7 @@ int cmd_bake(int argc, char **argv)
         so.pixel = SS_PIXEL_RGBA32F;
         so.kv = &kv;
         so.kv_count = 1;
-        if (st == SS_OK && join(path, sizeof path, dir, taps == 1 ? "lookup.ktx2" : "lookup2.ktx2"))
+        if (st == SS_OK && join(path, sizeof path, dir, lookup_files[taps - 1]))
             st = ss_save_image(path, &lk, &so, &err);
         ss_image_free(&lk);
     }
