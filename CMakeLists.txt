@@ -38,13 +38,22 @@ endif()
 # The pipeline, one folder per stage: core -> io -> filter / lut / sh -> metrics.
 file(GLOB SS_LIB_SOURCES CONFIGURE_DEPENDS
   src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c src/render/*.c src/brdf/*.c src/lookup/*.c)
-add_library(splitsum ${SS_LIB_SOURCES})
+# The fast filter's table cache is keyed by a hash of the sources that build its tables.
+file(GLOB SS_TABLE_SOURCES CONFIGURE_DEPENDS src/core/*.c src/core/*.h src/filter/*.c src/filter/*.h)
+list(SORT SS_TABLE_SOURCES)
+set(SS_FAST_CACHE_KEY_H ${CMAKE_CURRENT_BINARY_DIR}/generated/fast_cache_key.h)
+add_custom_command(OUTPUT ${SS_FAST_CACHE_KEY_H}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${SS_TABLE_SOURCES}" -DOUT=${SS_FAST_CACHE_KEY_H}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fast_cache_key.cmake
+  DEPENDS ${SS_TABLE_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fast_cache_key.cmake VERBATIM)
+add_library(splitsum ${SS_LIB_SOURCES} ${SS_FAST_CACHE_KEY_H})
 # Its 8-lane sqrtf becomes one instruction only when sqrtf need not set errno (the library never
 # reads errno); its 8-lane helpers are static inline, so the AVX-argument ABI note does not apply.
 set_source_files_properties(src/filter/fast_pyramid.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
 target_include_directories(splitsum
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${STB_INCLUDE_DIR} ${OPENEXRCORE_INCLUDE_DIRS})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated ${STB_INCLUDE_DIR}
+          ${OPENEXRCORE_INCLUDE_DIRS})
 target_compile_options(splitsum PRIVATE ${SS_WARNINGS})
 target_link_libraries(splitsum PRIVATE ${STB_LIBRARY} ${OPENEXRCORE_LIBRARY} Threads::Threads)
 # libpng: 16-bit PNG output (stb_image_write only writes 8 bits).
@@ -96,14 +105,16 @@ if(SPLITSUM_TESTS)
       SS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/testtmp" SS_CLI="$<TARGET_FILE:splitsum_cli>")
     target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+    # The fast method's table cache (docs/fast.md) of every test's CLI runs: in the build tree.
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+      ENVIRONMENT "SPLITSUM_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/testtmp/cache")
   endforeach()
   file(GLOB SS_TEST_SCRIPTS CONFIGURE_DEPENDS tests/test_*.sh)
   foreach(script ${SS_TEST_SCRIPTS})
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME ${name} COMMAND bash ${script})
     set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
-      ENVIRONMENT "SPLITSUM=$<TARGET_FILE:splitsum_cli>;SS_SHARED_DATA=${SS_SHARED_DATA};SS_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};SS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/testtmp;SS_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+      ENVIRONMENT "SPLITSUM=$<TARGET_FILE:splitsum_cli>;SS_SHARED_DATA=${SS_SHARED_DATA};SS_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};SS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/testtmp;SS_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR};SPLITSUM_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/testtmp/cache")
   endforeach()
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/testtmp)
 endif()

@@ -172,8 +172,9 @@ int main(int argc, char **argv)
 
     printf("bench_fast_filter: map %s, method %s, mapping %s, levels %s, %d timed runs after one warm-up\n\n",
            c.map, c.method, c.mapping, c.levels, c.reps);
-    printf("| size | source | levels | threads | best ms | median ms | ns / output texel | x previous size | set-up s |\n"
-           "|---|---|---|---|---|---|---|---|---|\n");
+    printf("| size | source | levels | threads | best ms | median ms | ns / output texel | x previous size | set-up s |"
+           " context MB |\n"
+           "|---|---|---|---|---|---|---|---|---|---|\n");
     int failed = 0;
     for (int ti = 0; ti < c.nthreads; ti++) {
         double prev_best = NAN;
@@ -204,7 +205,7 @@ int main(int argc, char **argv)
             o.size = size;
             o.levels = levels_for(&c, size);
             o.threads = c.threads[ti];
-            double t[MAX_REPS], setup = NAN;
+            double t[MAX_REPS], setup = NAN, mbytes = NAN;
             int n = 0, levels = 0, failed_here = 0;
             ss_fast_filter *ctx = NULL;
             ss_cubemap cout = {0};
@@ -218,13 +219,14 @@ int main(int argc, char **argv)
                 double t0 = now_s();
                 if (ss_fast_filter_create(&d, &ctx, &err) != SS_OK ||
                     ss_cubemap_alloc(&cout, size, d.levels, &err) != SS_OK) {
-                    printf("| %d | %d | | %d | failed: %s | | | | |\n", size, source, c.threads[ti], err.message);
+                    printf("| %d | %d | | %d | failed: %s | | | | | |\n", size, source, c.threads[ti], err.message);
                     ss_fast_filter_destroy(ctx);
                     ss_cubemap_free(&src);
                     failed = 1;
                     continue;
                 }
                 setup = now_s() - t0;
+                mbytes = ss_fast_filter_bytes(ctx) / 1048576.0;
             }
             /* run -1 is the warm-up; when it alone is over the budget it is the one sample */
             for (int r = -1; r < c.reps; r++) {
@@ -234,7 +236,7 @@ int main(int argc, char **argv)
                                    : ss_prefilter(&src, &o, &out, &err);
                 double dt = now_s() - t0;
                 if (st != SS_OK) {
-                    printf("| %d | %d | | %d | failed: %s (%s) | | | | |\n", size, source, c.threads[ti], err.message,
+                    printf("| %d | %d | | %d | failed: %s (%s) | | | | | |\n", size, source, c.threads[ti], err.message,
                            ss_status_name(st));
                     failed = failed_here = 1;
                     break;
@@ -267,11 +269,13 @@ int main(int argc, char **argv)
             char growth[32] = "";
             if (isfinite(prev_best) && prev_best > 0.0)
                 snprintf(growth, sizeof growth, "%.2f", best / prev_best);
-            char su[32] = "";
+            char su[32] = "", mb[32] = "";
             if (isfinite(setup))
-                snprintf(su, sizeof su, "%.2f", setup);
-            printf("| %d | %d | %d | %d | %.3f%s | %.3f | %.1f | %s | %s |\n", size, source, levels, c.threads[ti],
-                   1e3 * best, n == 1 && c.reps > 1 ? " (1 run)" : "", 1e3 * median, 1e9 * best / texels, growth, su);
+                snprintf(su, sizeof su, "%.3f", setup);
+            if (isfinite(mbytes))
+                snprintf(mb, sizeof mb, "%.1f", mbytes);
+            printf("| %d | %d | %d | %d | %.3f%s | %.3f | %.1f | %s | %s | %s |\n", size, source, levels, c.threads[ti],
+                   1e3 * best, n == 1 && c.reps > 1 ? " (1 run)" : "", 1e3 * median, 1e9 * best / texels, growth, su, mb);
             fflush(stdout);
             prev_best = best;
             prev_size = size;

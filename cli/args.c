@@ -150,3 +150,22 @@ void cli_apply_limits(ss_limits *lim)
     if (cli_limits.max_bytes > 0)
         lim->max_bytes = cli_limits.max_bytes;
 }
+
+const char *cli_cache_dir(char *buf, size_t n)
+{
+    const char *own = getenv("SPLITSUM_CACHE_DIR"), *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
+    int len = -1;
+    if (own && *own)
+        len = snprintf(buf, n, "%s", own);
+    else if (xdg && xdg[0] == '/') /* a relative XDG path is invalid and ignored (the spec) */
+        len = snprintf(buf, n, "%s/splitsum", xdg);
+    else if (home && *home)
+        len = snprintf(buf, n, "%s/.cache/splitsum", home);
+    return len > 0 && (size_t)len < n ? buf : NULL;
+}
+
+void cli_warning(void *user, const char *message)
+{
+    (void)user;
+    fprintf(stderr, "splitsum: warning: %s\n", message);
+}

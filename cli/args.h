@@ -48,3 +48,11 @@ enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
  * cli_apply_limits copies what was given into a command's ss_limits. */
 int cli_take_limit_options(int *argc, char **argv);
 void cli_apply_limits(ss_limits *lim);
+
+/* The fast method's table cache folder (docs/fast.md): $SPLITSUM_CACHE_DIR, else
+ * $XDG_CACHE_HOME/splitsum, else $HOME/.cache/splitsum (the XDG base directory rule); NULL when
+ * none can be named. */
+const char *cli_cache_dir(char *buf, size_t n);
+
+/* ss_prefilter_options.warning for the commands: "splitsum: warning: MESSAGE" on stderr. */
+void cli_warning(void *user, const char *message);

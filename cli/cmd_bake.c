@@ -34,6 +34,8 @@ static void bake_usage(FILE *out)
             "  --lut-size N        DFG table size (default 128)\n"
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
+            "  --no-cache          build the fast method's tables, not read from the cache\n"
+            "                      (see 'splitsum prefilter --help')\n"
             "  --quiet             no progress output\n"
             "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup.h\n"
             "preview_ggx.png preview_source.png manifest.json.\n");
@@ -251,7 +253,7 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
 int cmd_bake(int argc, char **argv)
 {
     const char *in = NULL, *dir = NULL, *v;
-    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0;
+    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0, no_cache = 0;
     double rotate = 0.0;
     for (int i = 1; i < argc; i++) {
         int r;
@@ -283,6 +285,8 @@ int cmd_bake(int argc, char **argv)
                 return CLI_USAGE;
         } else if (cli_flag(argv, i, "--quiet")) {
             quiet = 1;
+        } else if (cli_flag(argv, i, "--no-cache")) {
+            no_cache = 1;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             cli_error("bake: unknown option '%s'", argv[i]);
             bake_usage(stderr);
@@ -357,6 +361,9 @@ int cmd_bake(int argc, char **argv)
     po.cancel = cli_cancel_flag();
     po.progress = progress_cb;
     po.progress_user = &pg;
+    char cache[4096];
+    po.cache_dir = no_cache ? NULL : cli_cache_dir(cache, sizeof cache);
+    po.warning = cli_warning;
     if (st == SS_OK) {
         progress_phase(&pg, 1, "ggx");
         po.size = size;

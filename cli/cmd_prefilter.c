@@ -2,18 +2,23 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "args.h"
 #include "commands.h"
 #include "signals.h"
+#include "splitsum/fastfilter.h"
 #include "splitsum/io.h"
 #include "splitsum/prefilter.h"
 
 static void usage(FILE *out)
 {
     fputs("usage: splitsum prefilter IN -o OUT [options]\n"
+          "       splitsum prefilter IN1 IN2 ... -o DIR/ [options]\n"
           "  IN                  .hdr/.exr equirect or cross, a {face} pattern, a KTX2/DDS cube\n"
+          "                      (several: each to DIR/NAME.EXT, NAME its file name less the\n"
+          "                      extension, EXT the --format's, ktx2 by default; one set-up)\n"
           "  -o, --output OUT    .ktx2 (default), .dds, .exr or .hdr (one file per level and face)\n"
           "  --preset NAME       default | hdrp (applied first, whatever its position)\n"
           "  --size N            output face size (default: the source's; the source is always\n"
@@ -23,10 +28,10 @@ static void usage(FILE *out)
           "  --levels K          number of levels (default: down to 1x1; hdrp: 7)\n"
           "  --weight W          karis (D n.l) | hdrp (D V n.l)\n"
           "  --method M          default | convolve | brdf | env | mis | reference | fast\n"
-          "                      (default: fast for GGX karis where the source is the output\n"
-          "                      x 2^k and the output <= 256, else convolve)\n"
-          "                      (fast: precomputed sparse weights, GGX karis, ~1 % rel_l1;\n"
-          "                      source face = output face x 2^k; see docs/fast.md)\n"
+          "                      (default: fast for GGX karis outputs <= 256, else convolve)\n"
+          "                      (fast: precomputed sparse weights, GGX karis, ~0.1 % rel_l1;\n"
+          "                      a source that is not the output face x 2^k is resampled up\n"
+          "                      to the next one by exact area; see docs/fast.md)\n"
           "  --samples N|auto    samples per texel for brdf/env/mis (auto: per level)\n"
           "  --sequence S        sobol | hammersley | fibonacci\n"
           "  --decorrelation D   owen | none | cranley-patterson | xor | rotation | blue-noise |\n"
@@ -38,6 +43,9 @@ static void usage(FILE *out)
           "  --pixel P           rgba16f | rgba32f | b10g11r11 | e5b9g9r9\n"
           "  --layout L          auto | equirect | faces | hcross | vcross | cube\n"
           "  --rotate DEG        rotate an equirect input about +Y\n"
+          "  --no-cache          build the fast method's tables instead of reading them from\n"
+          "                      the cache folder ($SPLITSUM_CACHE_DIR, else\n"
+          "                      $XDG_CACHE_HOME/splitsum or ~/.cache/splitsum; docs/fast.md)\n"
           "  --quiet             print nothing on success\n"
           "Options apply in order, after the preset.\n",
           out);
@@ -62,11 +70,77 @@ static int parse_named(const char *opt, const char *value, int (*parse)(const ch
     return v;
 }
 
+#define MAX_INPUTS 4096
+
 static double seconds_now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* DIR/NAME.EXT for input `in`: NAME its file name less the extension, EXT the output format's. */
+static int output_in(const char *dir, const char *in, const ss_save_options *so, char *buf, size_t n)
+{
+    static const char *const ext[] = {"ktx2", "ktx2", "dds", "exr", "hdr"};
+    const char *base = strrchr(in, '/');
+    base = base ? base + 1 : in;
+    if (strncmp(in, "builtin:", 8) == 0)
+        base = in + 8;
+    const char *dot = strrchr(base, '.');
+    int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
+    size_t dl = strlen(dir);
+    int f = so->format >= SS_FILE_AUTO && so->format <= SS_FILE_HDR ? (int)so->format : 0;
+    int w = snprintf(buf, n, "%s%s%.*s.%s", dir, dl && dir[dl - 1] == '/' ? "" : "/", len, base, ext[f]);
+    return w > 0 && (size_t)w < n;
+}
+
+/* One input to one output file. */
+static int prefilter_one(const char *in, const char *out, ss_prefilter_options *po, const ss_load_options *lo,
+                         ss_save_options *so, int quiet)
+{
+    ss_error err;
+    ss_error_clear(&err);
+    double t0 = seconds_now();
+    ss_cubemap src, res;
+    ss_load_report rep;
+    if (ss_load_environment(in, lo, &src, &rep, &err) != SS_OK)
+        return cli_fail(&err);
+    double t1 = seconds_now();
+    int src_size = src.size;
+    ss_status st = ss_prefilter(&src, po, &res, &err);
+    ss_cubemap_free(&src);
+    if (st != SS_OK)
+        return cli_fail_or_interrupted(&err);
+    double t2 = seconds_now();
+
+    char json[4096];
+    if (ss_levels_json(po, res.levels, json, sizeof json) < 0) {
+        ss_cubemap_free(&res);
+        cli_error("prefilter: level metadata does not fit");
+        return CLI_FAIL;
+    }
+    ss_kv kv = {"splitsum.levels", json};
+    so->kv = &kv;
+    so->kv_count = 1;
+    /* Signals wait while the temporary is written and renamed: never a partial file. */
+    cli_signals_block();
+    st = cli_interrupted() ? ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", out)
+                           : ss_save_cubemap(out, &res, so, &err);
+    cli_signals_unblock();
+    so->kv = NULL;
+    so->kv_count = 0;
+    if (st != SS_OK || cli_interrupted()) {
+        ss_cubemap_free(&res);
+        return st != SS_OK ? cli_fail_or_interrupted(&err) : cli_exit_interrupted();
+    }
+    if (!quiet)
+        printf("prefilter: %s -> %s: %d levels of %d (source face %d, %s), %s lobe, %s method; "
+               "load %.2f s, filter %.2f s\n",
+               in, out, res.levels, res.size, src_size, rep.format, ss_lobe_name(po->lobe),
+               ss_method_name(po->method), t1 - t0, t2 - t1);
+    ss_cubemap_free(&res);
+    return CLI_OK;
 }
 
 int cmd_prefilter(int argc, char **argv)
@@ -88,8 +162,8 @@ int cmd_prefilter(int argc, char **argv)
     cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);
-    const char *in = NULL, *out = NULL, *value = NULL;
-    int quiet = 0, r;
+    const char *ins[MAX_INPUTS], *out = NULL, *value = NULL;
+    int nin = 0, quiet = 0, no_cache = 0, r;
     ss_error err;
     ss_error_clear(&err);
 
@@ -191,61 +265,54 @@ int cmd_prefilter(int argc, char **argv)
                 return CLI_USAGE;
         } else if (cli_flag(argv, i, "--quiet")) {
             quiet = 1;
+        } else if (cli_flag(argv, i, "--no-cache")) {
+            no_cache = 1;
         } else if (a[0] == '-' && a[1] != '\0') {
             cli_error("prefilter: unknown option '%s' (see 'splitsum prefilter --help')", a);
             return CLI_USAGE;
-        } else if (!in) {
-            in = a;
+        } else if (nin < MAX_INPUTS) {
+            ins[nin++] = a;
         } else {
-            cli_error("prefilter: more than one input ('%s' and '%s')", in, a);
+            cli_error("prefilter: more than %d inputs", MAX_INPUTS);
             return CLI_USAGE;
         }
     }
-    if (!in || !out) {
-        cli_error("prefilter: %s", !in ? "no input given" : "no output given (-o OUT)");
+    if (!nin || !out) {
+        cli_error("prefilter: %s", !nin ? "no input given" : "no output given (-o OUT)");
         usage(stderr);
         return CLI_USAGE;
     }
+    size_t olen = strlen(out);
+    struct stat sb;
+    int to_dir = nin > 1 || (olen && out[olen - 1] == '/') || (stat(out, &sb) == 0 && S_ISDIR(sb.st_mode));
+    if (to_dir && ((stat(out, &sb) != 0 && mkdir(out, 0777) != 0) || (stat(out, &sb) == 0 && !S_ISDIR(sb.st_mode)))) {
+        cli_error("prefilter: %s: cannot use as the output folder of %d inputs", out, nin);
+        return CLI_FAIL;
+    }
 
-    double t0 = seconds_now();
-    ss_cubemap src, res;
-    ss_load_report rep;
+    char cache[4096];
+    po.cache_dir = no_cache ? NULL : cli_cache_dir(cache, sizeof cache);
+    po.warning = cli_warning;
+    /* One fast-method context for every input of the same size (ss_prefilter_options). */
+    ss_fast_filter *ctx = NULL;
+    po.fast_context = &ctx;
     /* From here a SIGINT / SIGTERM cancels (polled by ss_prefilter) instead of killing. */
     cli_signals_install();
     po.cancel = cli_cancel_flag();
-    if (ss_load_environment(in, &lo, &src, &rep, &err) != SS_OK)
-        return cli_fail(&err);
-    double t1 = seconds_now();
-    int src_size = src.size;
-    ss_status st = ss_prefilter(&src, &po, &res, &err);
-    ss_cubemap_free(&src);
-    if (st != SS_OK)
-        return cli_fail_or_interrupted(&err);
-    double t2 = seconds_now();
-
-    char json[4096];
-    if (ss_levels_json(&po, res.levels, json, sizeof json) < 0) {
-        ss_cubemap_free(&res);
-        cli_error("prefilter: level metadata does not fit");
-        return CLI_FAIL;
+    int rc = CLI_OK;
+    for (int k = 0; k < nin && rc == CLI_OK; k++) {
+        char path[4096];
+        const char *dst = out;
+        if (to_dir) {
+            if (!output_in(out, ins[k], &so, path, sizeof path)) {
+                cli_error("prefilter: %s: the output path in %s is too long", ins[k], out);
+                rc = CLI_FAIL;
+                break;
+            }
+            dst = path;
+        }
+        rc = prefilter_one(ins[k], dst, &po, &lo, &so, quiet);
     }
-    ss_kv kv = {"splitsum.levels", json};
-    so.kv = &kv;
-    so.kv_count = 1;
-    /* Signals wait while the temporary is written and renamed: never a partial file. */
-    cli_signals_block();
-    st = cli_interrupted() ? ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", out)
-                           : ss_save_cubemap(out, &res, &so, &err);
-    cli_signals_unblock();
-    if (st != SS_OK || cli_interrupted()) {
-        ss_cubemap_free(&res);
-        return st != SS_OK ? cli_fail_or_interrupted(&err) : cli_exit_interrupted();
-    }
-    if (!quiet)
-        printf("prefilter: %s -> %s: %d levels of %d (source face %d, %s), %s lobe, %s method; "
-               "load %.2f s, filter %.2f s\n",
-               in, out, res.levels, res.size, src_size, rep.format,
-               ss_lobe_name(po.lobe), ss_method_name(po.method), t1 - t0, t2 - t1);
-    ss_cubemap_free(&res);
-    return CLI_OK;
+    ss_fast_filter_destroy(ctx);
+    return rc;
 }

@@ -145,9 +145,29 @@ int main(void)
     d.size = size / 2;
     CHECK(ss_fast_filter_create(&d, &f, &err) == SS_OK);
     ss_fast_filter_destroy(f);
-    d.size = size - 1;
-    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);
-    CHECK(f == NULL && strstr(err.message, "power of two") != NULL);
+    /* A source that is not the output times a power of two: tables for it as it is (its
+     * halvings reach a small top), close to the reference like the others; one whose halvings
+     * stop wide (100: 50, 25) is refused by the context, and ss_prefilter resamples it. */
+    {
+        ss_prefilter_options o3 = opt;
+        ss_cubemap r3, f3;
+        o3.size = size * 3 / 4;
+        o3.method = SS_METHOD_DEFAULT;
+        CHECK(ss_reference(&src, &o3, &r3, &err) == SS_OK);
+        CHECK(ss_prefilter(&src, &o3, &f3, &err) == SS_OK);
+        for (int k = 1; k < r3.levels && k < f3.levels; k++) {
+            ss_level_metrics m;
+            CHECK(ss_compare_level(&f3, &r3, k, &m, &err) == SS_OK);
+            CHECK_MSG(m.rel_l1 < 0.01, "%d from %d: level %d rel_l1 %g", o3.size, size, k, m.rel_l1);
+        }
+        ss_cubemap_free(&r3);
+        ss_cubemap_free(&f3);
+        ss_fast_filter_desc d3 = d;
+        d3.source_size = 100;
+        d3.size = 30;
+        CHECK(ss_fast_filter_create(&d3, &f, &err) == SS_ERR_INVALID_ARG);
+        CHECK(f == NULL && strstr(err.message, "halves down to 25") != NULL);
+    }
     d.size = size;
     d.levels = 99;
     CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);

@@ -42,6 +42,28 @@ for opt in "--lobe charlie --method mis --samples 16" "--lobe lambert --method e
     check "[ $rc -eq 0 ]" "prefilter $opt exits 0 (got $rc)"
 done
 
+# the fast method's table cache: written once, read after, a damaged one rebuilt with a warning;
+# the output is the same file every time, and --no-cache writes none
+cdir="$dir/cache"
+SPLITSUM_CACHE_DIR="$cdir" "$SPLITSUM" prefilter "$map" -o "$dir/c1.ktx2" --size 32 --quiet
+n=$(ls "$cdir" 2>/dev/null | grep -c '\.sstables$')
+check "[ $n -eq 1 ]" "the first fast run writes one table cache (found $n)"
+SPLITSUM_CACHE_DIR="$cdir" "$SPLITSUM" prefilter "$map" -o "$dir/c2.ktx2" --size 32 --quiet 2>"$dir/c2.err"
+check "cmp -s '$dir/c1.ktx2' '$dir/c2.ktx2' && [ ! -s '$dir/c2.err' ]" "a cached run writes the same file, silently"
+for f in "$cdir"/*.sstables; do printf 'X' | dd of="$f" bs=1 seek=4000 conv=notrunc 2>/dev/null; done
+SPLITSUM_CACHE_DIR="$cdir" "$SPLITSUM" prefilter "$map" -o "$dir/c3.ktx2" --size 32 --quiet 2>"$dir/c3.err"; rc=$?
+check "[ $rc -eq 0 ] && grep -q 'warning:.*damaged table cache.*rebuilt' '$dir/c3.err'" "a damaged cache is rebuilt with a warning: $(cat "$dir/c3.err")"
+check "cmp -s '$dir/c1.ktx2' '$dir/c3.ktx2'" "the rebuilt cache gives the same file"
+SPLITSUM_CACHE_DIR="$dir/nocache" "$SPLITSUM" prefilter "$map" -o "$dir/c4.ktx2" --size 32 --quiet --no-cache
+check "[ ! -e '$dir/nocache' ] && cmp -s '$dir/c1.ktx2' '$dir/c4.ktx2'" "--no-cache writes no cache, same file"
+
+# several inputs into a folder: one file each, as a run of each alone writes it
+"$SPLITSUM" prefilter "$map" "$dir/c1.ktx2" -o "$dir/many/" --size 32 --quiet; rc=$?
+check "[ $rc -eq 0 ] && cmp -s '$dir/c1.ktx2' '$dir/many/sky.ktx2'" "two inputs: DIR/sky.ktx2 as the single run"
+check "[ -s '$dir/many/c1.ktx2' ]" "two inputs: DIR/c1.ktx2 written"
+"$SPLITSUM" prefilter "$map" "$map" -o "$dir/c1.ktx2" --quiet 2>/dev/null; rc=$?
+check "[ $rc -eq 1 ]" "two inputs and a file as output fail with 1 (got $rc)"
+
 # errors: usage 2, input/runtime 1, never a partial or replaced output
 echo keep > "$dir/keep.ktx2"
 "$SPLITSUM" prefilter "$map" -o "$dir/keep.ktx2" --frame bogus 2>/dev/null; rc=$?

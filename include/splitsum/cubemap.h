@@ -104,6 +104,12 @@ void ss_cubemap_build_mips(ss_cubemap *cm, int first);
 /* The same with a plain 2x2 box average (HDRP's pyramid; slightly biased near face edges). */
 void ss_cubemap_build_mips_box(ss_cubemap *cm, int first);
 
+/* Level 0 of src at face width `size` (out: one level, allocated here), each texel the exact
+ * solid-angle mean of the source texels it overlaps: up or down by any ratio, no detail lost
+ * going up (a piecewise-constant source stays one on the finer grid, up to the texels that
+ * straddle a source texel's edge). */
+ss_status ss_cubemap_area_resample(const ss_cubemap *src, int size, ss_cubemap *out, ss_error *err);
+
 /* Solid-angle-weighted mean RGB over one level. */
 void ss_cubemap_mean(const ss_cubemap *cm, int level, double rgb[3]);
 

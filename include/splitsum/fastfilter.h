@@ -36,7 +36,9 @@ extern "C" {
 typedef struct ss_fast_filter ss_fast_filter;
 
 typedef struct ss_fast_filter_desc {
-    int source_size;   /* face width of the source's level 0: size << k for some k >= 0 */
+    int source_size;   /* face width of the source's level 0, >= size: size << k, or any width whose
+                          exact halvings reach SS_FAST_FILTER_MAX_TOP or less (96, 384, 640, ...;
+                          not 1000: ss_fast_filter_pyramid_top) */
     int size;          /* face width of the output's level 0 */
     int levels;        /* output levels, 0 = the full chain to 1x1 */
     ss_mapping mapping;
@@ -49,6 +51,13 @@ typedef struct ss_fast_filter_desc {
                           is picked otherwise; the two differ by float rounding (~1e-7) */
 } ss_fast_filter_desc;
 
+/* The cut starts from every node of the source pyramid's top level: its width is bounded for a
+ * source that is not the output times a power of two. */
+#define SS_FAST_FILTER_MAX_TOP 16
+
+/* The width where halving a source of face width source_size stops (odd, or 1). */
+int ss_fast_filter_pyramid_top(int source_size);
+
 /* Measured with bench/bench_convolve_accuracy --method fast: see docs/fast.md. */
 #define SS_FAST_FILTER_TOLERANCE 1.0
 
@@ -56,6 +65,9 @@ void ss_fast_filter_desc_default(ss_fast_filter_desc *d, int size);
 
 ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **out, ss_error *err);
 void ss_fast_filter_destroy(ss_fast_filter *f);
+
+/* 1 when f was built for d's sizes, levels, mapping and tolerance (what its tables depend on). */
+int ss_fast_filter_matches(const ss_fast_filter *f, const ss_fast_filter_desc *d);
 
 /* Bytes the context holds (tables + pyramid), and the weights it stores. */
 size_t ss_fast_filter_bytes(const ss_fast_filter *f);
@@ -83,6 +95,41 @@ void ss_fast_filter_run_job(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap
  * ss_fast_filter_destroy; a call with another count restarts them. */
 ss_status ss_fast_filter_run(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int threads,
                              const ss_executor *ex, ss_error *err);
+
+/* ---- the tables on disk ----
+ * A context depends only on its description (sizes, levels, mapping, tolerance), so its tables
+ * can be kept between processes: a command line that filters one probe reads them (a 128
+ * context: ~18 MB, a few ms) instead of building them (~150 ms). Files are in native byte order
+ * and tied to the build of the library that wrote them; nothing read is trusted: header,
+ * checksum and every index are checked, and any mismatch is an error (SS_ERR_FORMAT), never a
+ * wrong filter. */
+
+/* The file name (no folder) of a description's cache: its parameters and the build's key, e.g.
+ * "ggx-128-from-128-8l-linear-t1-0123456789abcdef.sstables". Returns its length, or -1 when it
+ * does not fit in n. */
+int ss_fast_filter_cache_name(const ss_fast_filter_desc *d, char *buf, size_t n);
+
+/* Writes f's tables to path (atomically: a temporary beside it, then a rename). */
+ss_status ss_fast_filter_save(const ss_fast_filter *f, const char *path, ss_error *err);
+
+/* A context for d from path: SS_ERR_IO when it cannot be opened, SS_ERR_FORMAT when it is not a
+ * cache, is damaged, or was written for other parameters or by another build. d's threads,
+ * executor and cancel are not used (nothing is built). */
+ss_status ss_fast_filter_load(const ss_fast_filter_desc *d, const char *path, ss_fast_filter **out, ss_error *err);
+
+typedef enum ss_fast_cache_result {
+    SS_FAST_CACHE_OFF = 0, /* no folder: built */
+    SS_FAST_CACHE_HIT,     /* read from the folder */
+    SS_FAST_CACHE_BUILT,   /* none there: built and written */
+    SS_FAST_CACHE_REBUILT  /* one there was damaged or stale: built and written again (warning says why) */
+} ss_fast_cache_result;
+
+/* ss_fast_filter_create through a cache folder dir (NULL or "": no cache; created when missing).
+ * A cache that cannot be read or written is never an error: the context is built, and warning
+ * (wn bytes, may be NULL) says what happened to the cache, or is "" when nothing is worth
+ * saying. */
+ss_status ss_fast_filter_create_cached(const ss_fast_filter_desc *d, const char *dir, ss_fast_filter **out,
+                                       ss_fast_cache_result *result, char *warning, size_t wn, ss_error *err);
 
 #ifdef __cplusplus
 }

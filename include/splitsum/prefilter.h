@@ -45,7 +45,8 @@ typedef enum ss_weight { SS_WEIGHT_KARIS = 0, SS_WEIGHT_HDRP } ss_weight;
 
 typedef enum ss_method {
     SS_METHOD_DEFAULT = 0, /* the most accurate per unit of time: fast where it applies (GGX, karis,
-                              source = output x 2^k, output <= 256), else convolve */
+                              output <= 256; a source that is not the output x 2^k is first
+                              resampled up to one by exact area), else convolve */
     SS_METHOD_CONVOLVE,    /* deterministic: exact weights over an adaptive cut of the source pyramid */
     SS_METHOD_BRDF,        /* BRDF importance sampling + filtered importance sampling */
     SS_METHOD_ENV,         /* environment-map importance sampling */
@@ -103,6 +104,14 @@ typedef struct ss_prefilter_options {
     volatile const int *cancel;  /* polled; nonzero stops the run with SS_ERR_INTERRUPTED */
     void (*progress)(void *user, double fraction); /* may be NULL; called from the calling thread */
     void *progress_user;
+    const char *cache_dir; /* fast method: a folder that keeps its tables between runs (NULL: none;
+                              fastfilter.h, ss_fast_filter_create_cached) */
+    void (*warning)(void *user, const char *message); /* may be NULL: what happened to the cache */
+    void *warning_user;
+    struct ss_fast_filter **fast_context; /* fast method, may be NULL: a context kept between calls
+                              (*fast_context NULL at first): used when it was built for this
+                              call's sizes, levels, mapping and tolerance, else replaced; the
+                              caller destroys the last one (ss_fast_filter_destroy) */
 } ss_prefilter_options;
 
 /* The default configuration: GGX, linear mapping, karis weight, full chain, default method. */

@@ -1,39 +1,62 @@
 /* Mip pyramid by solid-angle-weighted averaging (box: plain averaging, as HDRP). */
 #include <math.h>
 
+#include "core/resample_area.h"
 #include "splitsum/cubemap.h"
 
-/* A parent of width w over children of odd width pw: every child overlapping the parent
- * contributes its overlap's solid angle (or, for the box filter, its overlap's face area). */
-static void downsample_general(ss_cubemap *cm, int k, int box)
+/* Face data dst (width dw) from src (width sw), any ratio: every source texel overlapping a
+ * destination texel contributes its overlap's solid angle (or, for the box filter, its overlap's
+ * face area), so the result is the exact mean of the piecewise-constant source over each
+ * destination texel. RGBA, 6 faces, A = 1. */
+static void area_resample(const float *src, int sw, float *dst, int dw, int box, int face, int y0, int y1)
 {
-    int w = ss_level_size(cm->size, k), pw = ss_level_size(cm->size, k - 1);
-    double ratio = (double)pw / w;
-    for (int y = 0; y < w; y++)
-        for (int x = 0; x < w; x++) {
+    double ratio = (double)sw / dw;
+    int f0 = face < 0 ? 0 : face, f1 = face < 0 ? 6 : face + 1;
+    for (int y = y0; y < y1; y++)
+        for (int x = 0; x < dw; x++) {
             double ua = x * ratio, ub = (x + 1) * ratio, va = y * ratio, vb = (y + 1) * ratio;
             int j0 = (int)floor(ua), j1 = (int)ceil(ub), i0 = (int)floor(va), i1 = (int)ceil(vb);
-            for (int f = 0; f < 6; f++) {
+            for (int f = f0; f < f1; f++) {
                 double acc[3] = {0, 0, 0}, wsum = 0;
-                for (int cy = i0; cy < i1 && cy < pw; cy++)
-                    for (int cx = j0; cx < j1 && cx < pw; cx++) {
+                for (int cy = i0; cy < i1 && cy < sw; cy++)
+                    for (int cx = j0; cx < j1 && cx < sw; cx++) {
                         double u0 = fmax(cx, ua), u1 = fmin(cx + 1, ub), v0 = fmax(cy, va), v1 = fmin(cy + 1, vb);
                         if (u1 <= u0 || v1 <= v0)
                             continue;
                         double om = box ? (u1 - u0) * (v1 - v0)
-                                        : ss_face_rect_solid_angle(2 * u0 / pw - 1, 2 * v0 / pw - 1, 2 * u1 / pw - 1,
-                                                                   2 * v1 / pw - 1);
-                        const float *c = ss_cubemap_texel(cm, k - 1, f, cx, cy);
+                                        : ss_face_rect_solid_angle(2 * u0 / sw - 1, 2 * v0 / sw - 1, 2 * u1 / sw - 1,
+                                                                   2 * v1 / sw - 1);
+                        const float *c = src + (((size_t)f * sw + cy) * sw + cx) * 4;
                         for (int i = 0; i < 3; i++)
                             acc[i] += om * c[i];
                         wsum += om;
                     }
-                float *o = ss_cubemap_texel(cm, k, f, x, y);
+                float *o = dst + (((size_t)f * dw + y) * dw + x) * 4;
                 for (int i = 0; i < 3; i++)
                     o[i] = (float)(acc[i] / wsum);
                 o[3] = 1.0f;
             }
         }
+}
+
+/* A parent of width w over children of odd width pw. */
+static void downsample_general(ss_cubemap *cm, int k, int box)
+{
+    int w = ss_level_size(cm->size, k);
+    area_resample(cm->level[k - 1], ss_level_size(cm->size, k - 1), cm->level[k], w, box, -1, 0, w);
+}
+
+ss_status ss_cubemap_area_resample(const ss_cubemap *src, int size, ss_cubemap *out, ss_error *err)
+{
+    ss_status st = ss_cubemap_alloc(out, size, 1, err);
+    if (st == SS_OK)
+        area_resample(src->level[0], src->size, out->level[0], size, 0, -1, 0, size);
+    return st;
+}
+
+void ss_area_resample_rows(const float *src, int sw, float *dst, int dw, int face, int y0, int y1)
+{
+    area_resample(src, sw, dst, dw, 0, face, y0, y1);
 }
 
 static void build(ss_cubemap *cm, int first, int box)

@@ -3,34 +3,12 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
-#include "core/pool.h"
-#include "fast_gather.h"
-#include "fast_pyramid.h"
-#include "fast_table.h"
+#include "core/resample_area.h"
+#include "fast_context.h"
 #include "lobe.h"
 #include "splitsum/fastfilter.h"
-
-#define BAND 16 /* rows per stage-1 job */
-
-typedef struct job {
-    int level, y0, y1; /* rows y0 .. y1-1 of one level, all six faces */
-} job;
-
-struct ss_fast_filter {
-    ss_fast_filter_desc d;
-    int levels, plevels, src_shift; /* output levels; pyramid levels; source = size << src_shift */
-    ss_fast_pyramid pyr;            /* stage 0's pyramid; pyr.off: texel offsets per level */
-    uint32_t *perm;                 /* pyramid texel k of a face-0 cut -> its table index for output
-                                       face f at perm[8 k + f] (ss_fast_src) */
-    ss_fast_level lv[SS_MAX_LEVELS];
-    ss_fast_src src;                /* the above, for the gather */
-    ss_fast_gather_fn gather;
-    job *jobs;
-    int njobs;
-    ss_pool *pool; /* ss_fast_filter_run's threads, started by its first call with threads > 1 */
-    size_t bytes, weights;
-};
 
 void ss_fast_filter_desc_default(ss_fast_filter_desc *d, int size)
 {
@@ -109,19 +87,21 @@ static ss_status build_jobs(ss_fast_filter *f, ss_error *err)
     return SS_OK;
 }
 
-ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **out, ss_error *err)
+/* The checks of a description; *shift: source = size << shift. */
+static ss_status check_desc(const ss_fast_filter_desc *d, int *shift, ss_error *err)
 {
-    *out = NULL;
     if (d->size < 1 || d->source_size < d->size || d->size > 65536)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: invalid sizes (source %d, output %d)",
                             d->source_size, d->size);
-    int shift = 0;
-    while ((d->size << shift) < d->source_size)
-        shift++;
-    if ((d->size << shift) != d->source_size)
+    int k = 0;
+    while ((d->size << k) < d->source_size)
+        k++;
+    int top = ss_fast_filter_pyramid_top(d->source_size);
+    if ((d->size << k) != d->source_size && top > SS_FAST_FILTER_MAX_TOP)
         return ss_error_set(err, SS_ERR_INVALID_ARG,
-                            "fast filter: source size %d is not the output size %d times a power of two",
-                            d->source_size, d->size);
+                            "fast filter: a source of face width %d halves down to %d only (at most %d; resample it "
+                            "to a power of two times the output)",
+                            d->source_size, top, SS_FAST_FILTER_MAX_TOP);
     /* A pyramid has at most 8 w^2 texels (6 faces, 4/3 for the levels): table indices, 4 times
      * a texel's, are 32-bit. */
     if ((unsigned long long)d->source_size * (unsigned long long)d->source_size * 32ULL > UINT32_MAX)
@@ -131,13 +111,97 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
     if (d->levels < 0 || d->levels > full)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: %d levels (a %d cube has at most %d)", d->levels,
                             d->size, full);
+    *shift = (d->size << k) == d->source_size ? k : -1;
+    return SS_OK;
+}
+
+int ss_fast_filter_pyramid_top(int source_size)
+{
+    int w = source_size, levels = 1;
+    while (w >= 2 && !(w & 1) && levels < SS_MAX_LEVELS)
+        w /= 2, levels++;
+    return w;
+}
+
+ss_status ss_fast_context_begin(const ss_fast_filter_desc *d, int plevels, ss_fast_filter **out, ss_error *err)
+{
+    *out = NULL;
+    int shift;
+    ss_status st = check_desc(d, &shift, err);
+    if (st != SS_OK)
+        return st;
+    if (shift >= plevels || plevels < 1 || plevels > SS_MAX_LEVELS)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: source size %d does not halve down to %d",
+                            d->source_size, d->size);
     ss_fast_filter *f = calloc(1, sizeof *f);
     if (!f)
         return ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the context");
     f->d = *d;
-    f->levels = d->levels ? d->levels : full;
+    f->d.executor = NULL; /* the set-up's: not kept */
+    f->d.cancel = NULL;
+    f->levels = d->levels ? d->levels : ss_full_chain_levels(d->size);
     f->src_shift = shift;
-    ss_status st;
+    f->plevels = plevels;
+    for (int face = 0; face < 6; face++)
+        face_rotation(face, f->src.rot[face]);
+    if ((st = ss_fast_pyramid_alloc(&f->pyr, d->source_size, plevels, (const signed char(*)[3][3])f->src.rot, err)) !=
+        SS_OK)
+        goto fail;
+    size_t nodes = f->pyr.off[f->plevels];
+    if (!(f->perm = aligned_alloc(64, (nodes * 8 * sizeof(uint32_t) + 63) / 64 * 64))) {
+        st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the face rotations");
+        goto fail;
+    }
+    for (int l = 0; l < f->levels; l++) {
+        ss_fast_level *lv = &f->lv[l];
+        lv->w = ss_level_size(d->size, l);
+        lv->roughness = ss_level_roughness(d->mapping, l, f->levels);
+        lv->alpha = l > 0 ? ss_lobe_alpha(lv->roughness) : 0.0;
+    }
+    if ((st = build_jobs(f, err)) != SS_OK)
+        goto fail;
+    if (!(f->pool = ss_pool_create())) {
+        st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the thread pool");
+        goto fail;
+    }
+    *out = f;
+    return SS_OK;
+fail:
+    ss_fast_filter_destroy(f);
+    return st;
+}
+
+void ss_fast_context_finish(ss_fast_filter *f)
+{
+    size_t nodes = f->pyr.off[f->plevels];
+    f->bytes = f->pyr.bytes + nodes * 8 * sizeof(uint32_t);
+    f->weights = 0;
+    for (int l = 1; l < f->levels; l++) {
+        const ss_fast_level *lv = &f->lv[l];
+        if (!lv->start)
+            continue;
+        size_t n = lv->start[(size_t)lv->w * lv->w];
+        f->weights += n;
+        f->bytes += n * (sizeof(uint32_t) + sizeof(float)) + ((size_t)lv->w * lv->w) * 3 * sizeof(uint32_t);
+    }
+    f->src.pyr = f->pyr.gpyr;
+    f->src.perm0 = f->perm;
+    f->src.permu = f->perm + 8 * f->pyr.off[1];
+    f->gather = f->d.portable ? NULL : ss_fast_gather_avx512();
+    if (!f->gather && !f->d.portable)
+        f->gather = ss_fast_gather_avx2();
+    if (!f->gather)
+        f->gather = ss_fast_gather_row;
+}
+
+ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **out, ss_error *err)
+{
+    *out = NULL;
+    int shift;
+    ss_status st = check_desc(d, &shift, err);
+    if (st != SS_OK)
+        return st;
+    ss_fast_filter *f = NULL;
     ss_cubemap geo = {0}, one = {0};
     uint32_t *gnode = NULL;
     ss_tree tree = {0};
@@ -145,17 +209,9 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
         goto fail;
     if ((st = ss_tree_build(&tree, &geo, err)) != SS_OK)
         goto fail;
-    f->plevels = tree.levels;
-    if (f->src_shift >= f->plevels) {
-        st = ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: source size %d does not halve down to %d",
-                          d->source_size, d->size);
+    if ((st = ss_fast_context_begin(d, tree.levels, &f, err)) != SS_OK)
         goto fail;
-    }
-    for (int face = 0; face < 6; face++)
-        face_rotation(face, f->src.rot[face]);
-    if ((st = ss_fast_pyramid_init(&f->pyr, &tree, (const signed char(*)[3][3])f->src.rot, err)) != SS_OK)
-        goto fail;
-    f->bytes += f->pyr.bytes;
+    ss_fast_pyramid_geometry(&f->pyr, &tree);
     /* The pyramid of a constant source: the tables' normalisation uses its nodes, so a constant
      * probe filters to itself up to rounding. */
     size_t upper = f->pyr.nu;
@@ -171,45 +227,20 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
     }
     memcpy(gnode, f->pyr.gpyr, upper * SS_FAST_GNODE * sizeof(uint32_t));
     size_t nodes = f->pyr.off[f->plevels];
-    if (!(f->perm = aligned_alloc(64, (nodes * 8 * sizeof(uint32_t) + 63) / 64 * 64))) {
-        st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the face rotations");
-        goto fail;
-    }
     for (size_t k = 0; k < nodes; k++)
         f->perm[8 * k + 6] = f->perm[8 * k + 7] = 0;
     for (int face = 0; face < 6; face++)
         build_perm(f, face);
-    f->bytes += nodes * 8 * sizeof(uint32_t);
     double scale = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
     for (int l = 1; l < f->levels; l++) {
         ss_fast_level *lv = &f->lv[l];
-        lv->w = ss_level_size(d->size, l);
-        lv->roughness = ss_level_roughness(d->mapping, l, f->levels);
-        lv->alpha = ss_lobe_alpha(lv->roughness);
         if (lv->alpha <= 0)
             continue; /* a mirror: the pyramid's area average (copy_band) */
         st = ss_fast_table_build(lv, &tree, f->pyr.off, gnode, scale, d->threads, d->executor, d->cancel, err);
         if (st != SS_OK)
             goto fail;
-        size_t n = lv->start[(size_t)lv->w * lv->w];
-        f->weights += n;
-        f->bytes += n * (sizeof(uint32_t) + sizeof(float)) + ((size_t)lv->w * lv->w) * 3 * sizeof(uint32_t);
     }
-    f->lv[0].roughness = ss_level_roughness(d->mapping, 0, f->levels);
-    if ((st = build_jobs(f, err)) != SS_OK)
-        goto fail;
-    if (!(f->pool = ss_pool_create())) {
-        st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the thread pool");
-        goto fail;
-    }
-    f->src.pyr = f->pyr.gpyr;
-    f->src.perm0 = f->perm;
-    f->src.permu = f->perm + 8 * f->pyr.off[1];
-    f->gather = d->portable ? NULL : ss_fast_gather_avx512();
-    if (!f->gather && !d->portable)
-        f->gather = ss_fast_gather_avx2();
-    if (!f->gather)
-        f->gather = ss_fast_gather_row;
+    ss_fast_context_finish(f);
     ss_tree_free(&tree);
     ss_cubemap_free(&geo);
     ss_cubemap_free(&one);
@@ -225,10 +256,28 @@ fail:
     return st;
 }
 
+/* Clears *p when it points into f's mapped cache. */
+static void unmapped(const ss_fast_filter *f, void **p)
+{
+    const char *c = *p, *m = f->map;
+    if (c && c >= m && c < m + f->map_bytes)
+        *p = NULL;
+}
+
 void ss_fast_filter_destroy(ss_fast_filter *f)
 {
     if (!f)
         return;
+    if (f->map) {
+        /* Mapped arrays are not the heap's. */
+        for (int l = 0; l < SS_MAX_LEVELS; l++) {
+            ss_fast_level *lv = &f->lv[l];
+            unmapped(f, (void **)&lv->start), unmapped(f, (void **)&lv->split), unmapped(f, (void **)&lv->idx);
+            unmapped(f, (void **)&lv->s), unmapped(f, (void **)&lv->inv_den), unmapped(f, (void **)&f->pyr.om[l]);
+        }
+        unmapped(f, (void **)&f->pyr.geo), unmapped(f, (void **)&f->pyr.lev0), unmapped(f, (void **)&f->perm);
+        munmap(f->map, f->map_bytes);
+    }
     for (int l = 0; l < SS_MAX_LEVELS; l++)
         ss_fast_table_free(&f->lv[l]);
     ss_fast_pyramid_free(&f->pyr);
@@ -236,6 +285,15 @@ void ss_fast_filter_destroy(ss_fast_filter *f)
     free(f->jobs);
     ss_pool_destroy(f->pool);
     free(f);
+}
+
+int ss_fast_filter_matches(const ss_fast_filter *f, const ss_fast_filter_desc *d)
+{
+    double ta = f->d.tolerance > 0 ? f->d.tolerance : SS_FAST_FILTER_TOLERANCE;
+    double tb = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
+    int levels = d->levels ? d->levels : ss_full_chain_levels(d->size);
+    return f->d.source_size == d->source_size && f->d.size == d->size && f->levels == levels &&
+           f->d.mapping == d->mapping && ta == tb;
 }
 
 size_t ss_fast_filter_bytes(const ss_fast_filter *f) { return f->bytes; }
@@ -271,11 +329,16 @@ ss_status ss_fast_filter_check(const ss_fast_filter *f, const ss_cubemap *src, c
     return SS_OK;
 }
 
-/* A level with r = 0: the source itself, or its exact area average (a pyramid level). */
+/* A level with r = 0: the source itself, or its exact area average (a pyramid level, or for a
+ * source that is not the output times a power of two, the overlap integral). */
 static void copy_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, const job *jb, int face)
 {
     int l = jb->level, w = ss_level_size(f->d.size, l), p = l + f->src_shift;
     float *dst = ss_cubemap_face(out, l, face);
+    if (f->src_shift < 0 || p >= f->plevels || ss_level_size(f->d.source_size, p) != w) {
+        ss_area_resample_rows(src->level[0], f->d.source_size, out->level[l], w, face, jb->y0, jb->y1);
+        return;
+    }
     if (p == 0) {
         size_t row = (size_t)w * 4;
         memcpy(dst + jb->y0 * row, ss_cubemap_face(src, 0, face) + jb->y0 * row,

@@ -27,11 +27,12 @@ static size_t parent_index(const ss_fast_pyramid *p, int lvl, int face, int x, i
     return ss_fast_pyramid_index(p->off, lvl + 1, w, face, x / 2, y / 2);
 }
 
-ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signed char rot[6][3][3], ss_error *err)
+ss_status ss_fast_pyramid_alloc(ss_fast_pyramid *p, int w0, int levels, const signed char rot[6][3][3],
+                                ss_error *err)
 {
     memset(p, 0, sizeof *p);
-    p->w0 = t->lv[0].w;
-    p->levels = t->levels;
+    p->w0 = w0;
+    p->levels = levels;
     /* Face f's texel (x, y) is face 0's rotated by the signed permutation M_f: its moments are
      * face 0's with components permuted and signs flipped, u_f[a] = s_a u_0[pi(a)] and
      * G_f[a][b] = s_a s_b G_0[pi(a)][pi(b)]. */
@@ -49,11 +50,10 @@ ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signe
         }
     }
     for (int l = 0; l < p->levels; l++) {
-        size_t w = (size_t)t->lv[l].w;
+        size_t w = (size_t)ss_level_size(w0, l);
         p->off[l + 1] = p->off[l] + 6 * w * w;
         if (!(p->om[l] = malloc(w * w * sizeof(float))))
             goto nomem;
-        memcpy(p->om[l], t->lv[l].om, w * w * sizeof(float));
     }
     size_t n0 = p->off[1], nu = p->off[p->levels] - n0, nu1 = nu ? nu : 1;
     p->nu = nu;
@@ -67,6 +67,19 @@ ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signe
         goto nomem;
     p->bytes = (nf * PYR_LEV0 + (size_t)12 * PYR_ROW * p->w0 + nu * (PYR_RUN + PYR_GEO + SS_FAST_GNODE)) *
                sizeof(float);
+    p->ngeo = nu * PYR_GEO;
+    p->nlev0 = nf * PYR_LEV0;
+    return SS_OK;
+nomem:
+    ss_fast_pyramid_free(p);
+    return ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the pyramid");
+}
+
+void ss_fast_pyramid_geometry(ss_fast_pyramid *p, const ss_tree *t)
+{
+    size_t n0 = p->off[1], nu = p->nu, nf = (size_t)p->w0 * p->w0;
+    for (int l = 0; l < p->levels; l++)
+        memcpy(p->om[l], t->lv[l].om, (size_t)t->lv[l].w * t->lv[l].w * sizeof(float));
     for (int l = 1; l < p->levels; l++) {
         const ss_tree_level *L = &t->lv[l], *U = l + 1 < p->levels ? &t->lv[l + 1] : NULL;
         for (int f = 0; f < 6; f++)
@@ -102,10 +115,14 @@ ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signe
                 p->lev0[(GXX + c) * nf + i] = (float)(tt[c] - h * (dd[a] * o[b] + o[a] * dd[b]) + dd[a] * dd[b]);
             }
         }
-    return SS_OK;
-nomem:
-    ss_fast_pyramid_free(p);
-    return ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the pyramid");
+}
+
+ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signed char rot[6][3][3], ss_error *err)
+{
+    ss_status st = ss_fast_pyramid_alloc(p, t->lv[0].w, t->levels, rot, err);
+    if (st == SS_OK)
+        ss_fast_pyramid_geometry(p, t);
+    return st;
 }
 
 void ss_fast_pyramid_free(ss_fast_pyramid *p)

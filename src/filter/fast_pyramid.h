@@ -36,6 +36,7 @@ typedef struct ss_fast_pyramid {
     float sgn9[6][9];              /* and its sign */
     float *rows;                   /* per face, two level-0 rows: flux R G B Y, w0 floats each */
     uint32_t *gpyr;                /* levels >= 1: SS_FAST_GNODE words per texel, from off[1] on */
+    size_t ngeo, nlev0;            /* floats in geo and lev0 */
     size_t bytes;
 } ss_fast_pyramid;
 
@@ -43,6 +44,13 @@ typedef struct ss_fast_pyramid {
  * face 0's texel (x, y) to face f's (fast_filter.c). */
 ss_status ss_fast_pyramid_init(ss_fast_pyramid *p, const ss_tree *t, const signed char rot[6][3][3], ss_error *err);
 void ss_fast_pyramid_free(ss_fast_pyramid *p);
+
+/* The two halves of ss_fast_pyramid_init: the memory and the face rotations of a pyramid of
+ * `levels` levels from face width w0 (each level halving exactly), then the geometry (om, geo,
+ * lev0) from tree t; a cached context (fast_cache.c) reads the geometry instead. */
+ss_status ss_fast_pyramid_alloc(ss_fast_pyramid *p, int w0, int levels, const signed char rot[6][3][3],
+                                ss_error *err);
+void ss_fast_pyramid_geometry(ss_fast_pyramid *p, const ss_tree *t);
 
 /* One face of stage 0 from level 0 of src (face width w0). */
 void ss_fast_pyramid_face(ss_fast_pyramid *p, const ss_cubemap *src, int face);

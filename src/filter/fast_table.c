@@ -78,10 +78,7 @@ typedef struct table_ctx {
     ss_variation var;
     double eps, floor_w, w0, share_tol;
     int w;
-    entries *rows;    /* one per row of face 0 */
-    uint32_t *count;  /* entries per texel */
-    uint32_t *nfixed; /* fixed entries per texel */
-    float *inv_den;
+    entries *rows;    /* one list per job */
     volatile const int *cancel;
 } table_ctx;
 
@@ -186,29 +183,186 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
  * padded to whole blocks. */
 static size_t kernel_pad(size_t n) { return (SS_FAST_BLOCK - n % SS_FAST_BLOCK) % SS_FAST_BLOCK; }
 
-/* One row of face 0: each texel's cut, fixed entries first (a stable partition keeps the
- * traversal order, so the table does not depend on the thread count). */
-static void row_job(void *vctx, int y)
+/* ---- the symmetries of face 0 ----
+ * The square of face 0 has 8 symmetries (x -> w-1-x, y -> w-1-y, x <-> y), and each is a
+ * symmetry of the whole cube (a reflection or rotation that maps face 0 onto itself) that maps
+ * the pyramid onto itself texel for texel. The kernel is zonal, so the cut of the mirrored
+ * texel is the mirrored cut: only the texels of one eighth of the face (the canonical ones,
+ * x <= w-1-x, y <= w-1-y, x <= y) are cut, and the others get their canonical texel's entries
+ * with every node mapped. Symmetry g: bit 0 swaps x and y, bit 1 flips x, bit 2 flips y, in
+ * that order. */
+
+/* Where symmetry g takes a texel of face f: to face h, (x, y) -> (u, v) read from (y, x) when
+ * swap, then flipped (w-1-u) per axis. */
+typedef struct sym_face {
+    signed char h, swap, flip_x, flip_y;
+} sym_face;
+
+typedef struct sym_table {
+    sym_face f[8][6];
+} sym_table;
+
+/* Face 0 (+X) is dir = (1, -t, -s): flipping s negates z, flipping t negates y, swapping s and
+ * t swaps y and z. */
+static void sym_matrix(int g, int m[3][3])
 {
-    table_ctx *c = vctx;
-    entries *e = &c->rows[y];
+    int p[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    if (g & 1)
+        p[1][1] = p[2][2] = 0, p[1][2] = p[2][1] = 1;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            m[r][c] = p[r][c] * (r == 2 && (g & 2) ? -1 : 1) * (r == 1 && (g & 4) ? -1 : 1);
+}
+
+static void apply(int m[3][3], const double v[3], double o[3])
+{
+    for (int r = 0; r < 3; r++)
+        o[r] = m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2];
+}
+
+static int same(const double a[3], const double b[3], double sign)
+{
+    return a[0] == sign * b[0] && a[1] == sign * b[1] && a[2] == sign * b[2];
+}
+
+static void sym_build(sym_table *t)
+{
+    for (int g = 0; g < 8; g++) {
+        int m[3][3];
+        sym_matrix(g, m);
+        for (int f = 0; f < 6; f++) {
+            double n[3], sx[3], ty[3], mn[3], ms[3], mt[3];
+            ss_face_st_to_dir(f, 0, 0, n);
+            ss_face_st_to_dir(f, 1, 0, sx);
+            ss_face_st_to_dir(f, 0, 1, ty);
+            for (int a = 0; a < 3; a++)
+                sx[a] -= n[a], ty[a] -= n[a];
+            apply(m, n, mn);
+            apply(m, sx, ms);
+            apply(m, ty, mt);
+            sym_face *o = &t->f[g][f];
+            for (int h = 0; h < 6; h++) {
+                double nh[3], sh[3], th[3];
+                ss_face_st_to_dir(h, 0, 0, nh);
+                if (!same(mn, nh, 1))
+                    continue;
+                ss_face_st_to_dir(h, 1, 0, sh);
+                ss_face_st_to_dir(h, 0, 1, th);
+                for (int a = 0; a < 3; a++)
+                    sh[a] -= nh[a], th[a] -= nh[a];
+                o->h = (signed char)h;
+                /* M S_f = +-S_h: s' = +-s; M S_f = +-T_h: t' = +-s (and then s' comes from t). */
+                o->swap = !same(ms, sh, 1) && !same(ms, sh, -1);
+                if (o->swap)
+                    o->flip_x = same(mt, sh, -1), o->flip_y = same(ms, th, -1);
+                else
+                    o->flip_x = same(ms, sh, -1), o->flip_y = same(mt, th, -1);
+            }
+        }
+    }
+}
+
+/* Table index i (fast_table.h; fixed: a level-0 entry) under symmetry g. */
+static uint32_t sym_index(const sym_table *st, const ss_tree *t, const size_t *off, int g, uint32_t i, int fixed)
+{
+    size_t k = i / 4 + (fixed ? 0 : off[1]);
+    int p = fixed ? 0 : 1;
+    while (k >= off[p + 1])
+        p++;
+    size_t w = (size_t)t->lv[p].w, r = k - off[p];
+    int face = (int)(r / (w * w));
+    r -= (size_t)face * w * w;
+    size_t y = r / w, x = r - y * w;
+    const sym_face *s = &st->f[g][face];
+    size_t u = s->swap ? y : x, v = s->swap ? x : y;
+    if (s->flip_x)
+        u = w - 1 - u;
+    if (s->flip_y)
+        v = w - 1 - v;
+    size_t to = ss_fast_pyramid_index(off, p, (int)w, s->h, (int)u, (int)v) - (p ? off[1] : 0);
+    return (uint32_t)(4 * to);
+}
+
+/* The canonical texel of (x, y) on a w face, and the symmetry that takes it to (x, y). */
+static int canonical(int w, int x, int y, int *cx, int *cy)
+{
+    int x2 = x < w - 1 - x ? x : w - 1 - x, y2 = y < w - 1 - y ? y : w - 1 - y;
+    int g = (x2 > y2) | (x != x2) << 1 | (y != y2) << 2;
+    *cx = x2 < y2 ? x2 : y2;
+    *cy = x2 < y2 ? y2 : x2;
+    return g;
+}
+
+#define CHUNK 8 /* canonical texels per job */
+
+typedef struct texel_cut {
+    uint32_t first, count, nfixed; /* entries in its chunk's list */
+    float inv_den;
+} texel_cut;
+
+typedef struct sym_ctx {
+    table_ctx *c;
+    sym_table st;
+    int nc;            /* canonical texels */
+    int (*cxy)[2];     /* their (x, y), row by row */
+    int *ci;           /* w * w: canonical texel index of each face-0 texel */
+    texel_cut *tc;     /* per canonical texel */
+    ss_fast_level *lv; /* assembly */
+} sym_ctx;
+
+/* Cuts of CHUNK canonical texels, each kept in one list, fixed entries first within a texel's
+ * run only at assembly (a stable partition keeps the traversal order, so the table does not
+ * depend on the thread count). */
+static void chunk_job(void *vctx, int j)
+{
+    sym_ctx *s = vctx;
+    table_ctx *c = s->c;
+    entries *e = &c->rows[j];
     if (c->cancel && *c->cancel)
         return; /* the caller sees the flag */
-    for (int x = 0; x < c->w; x++) {
+    int end = (j + 1) * CHUNK < s->nc ? (j + 1) * CHUNK : s->nc;
+    for (int k = j * CHUNK; k < end; k++) {
         float fd[3];
-        ss_texel_dir(0, x, y, c->w, fd);
+        ss_texel_dir(0, s->cxy[k][0], s->cxy[k][1], c->w, fd);
         double d[3] = {fd[0], fd[1], fd[2]};
         size_t n0 = e->n;
         double den = cut(c, d, e);
         if (e->fail)
             return;
         size_t nf = 0;
-        for (size_t j = n0; j < e->n; j++)
-            nf += e->fixed[j];
-        size_t t = (size_t)y * c->w + x;
-        c->count[t] = (uint32_t)(e->n - n0);
-        c->nfixed[t] = (uint32_t)nf;
-        c->inv_den[t] = den > 0 ? (float)(1.0 / den) : 0.0f;
+        for (size_t i = n0; i < e->n; i++)
+            nf += e->fixed[i];
+        s->tc[k] = (texel_cut){(uint32_t)n0, (uint32_t)(e->n - n0), (uint32_t)nf, den > 0 ? (float)(1.0 / den) : 0.0f};
+    }
+}
+
+/* One row of face 0 from the canonical cuts. */
+static void assemble_job(void *vctx, int y)
+{
+    sym_ctx *s = vctx;
+    table_ctx *c = s->c;
+    ss_fast_level *lv = s->lv;
+    int w = c->w;
+    for (int x = 0; x < w; x++) {
+        int cx, cy, g = canonical(w, x, y, &cx, &cy);
+        size_t t = (size_t)y * w + x;
+        int k = s->ci[(size_t)cy * w + cx];
+        const texel_cut *tc = &s->tc[k];
+        const entries *e = &c->rows[k / CHUNK];
+        size_t pos = lv->start[t], fpos = pos, kpos = pos + tc->nfixed;
+        lv->split[t] = (uint32_t)kpos;
+        lv->inv_den[t] = tc->inv_den;
+        for (size_t j = tc->first; j < (size_t)tc->first + tc->count; j++) {
+            int fixed = e->fixed[j];
+            size_t dst = fixed ? fpos++ : kpos++;
+            lv->idx[dst] = g ? sym_index(&s->st, c->t, c->off, g, e->idx[j], fixed) : e->idx[j];
+            lv->s[dst] = e->s[j];
+        }
+        /* Zero weights on a copy of the last node (finite, so 0 W L = 0). */
+        for (pos = kpos; pos < lv->start[t + 1]; pos++) {
+            lv->idx[pos] = lv->idx[pos - 1];
+            lv->s[pos] = 0.0f;
+        }
     }
 }
 
@@ -217,10 +371,15 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
                               ss_error *err)
 {
     table_ctx *c = calloc(1, sizeof *c);
-    int w = lv->w;
+    sym_ctx *s = calloc(1, sizeof *s);
+    int w = lv->w, h = (w + 1) / 2;
     size_t tex = (size_t)w * w;
-    if (!c)
-        return ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the table builder");
+    int nc = h * (h + 1) / 2, nchunks = (nc + CHUNK - 1) / CHUNK;
+    ss_status st = SS_OK;
+    if (!c || !s) {
+        st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the table builder");
+        goto done;
+    }
     c->t = t;
     c->off = off;
     c->gnode = gnode;
@@ -232,73 +391,74 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
     c->floor_w = KAPPA * c->var.mean;
     c->w0 = ss_kernel_eval(&c->k, 0.0);
     c->share_tol = SHARE * scale * 2.0 * M_PI * c->var.mean;
-    c->rows = calloc((size_t)w, sizeof *c->rows);
-    c->count = calloc(tex, sizeof *c->count);
-    c->nfixed = calloc(tex, sizeof *c->nfixed);
-    lv->inv_den = c->inv_den = malloc(tex * sizeof *lv->inv_den);
+    c->cancel = cancel;
+    s->c = c;
+    s->lv = lv;
+    s->nc = nc;
+    sym_build(&s->st);
+    c->rows = calloc((size_t)nchunks, sizeof *c->rows);
+    s->cxy = malloc((size_t)nc * sizeof *s->cxy);
+    s->ci = malloc(tex * sizeof *s->ci);
+    s->tc = malloc((size_t)nc * sizeof *s->tc);
+    lv->inv_den = malloc(tex * sizeof *lv->inv_den);
     lv->start = malloc((tex + 1) * sizeof *lv->start);
     lv->split = malloc(tex * sizeof *lv->split);
-    ss_status st = SS_OK;
-    if (!c->rows || !c->count || !c->nfixed || !lv->inv_den || !lv->start || !lv->split) {
+    if (!c->rows || !s->cxy || !s->ci || !s->tc || !lv->inv_den || !lv->start || !lv->split) {
         st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the table of a %d level", w);
         goto done;
     }
-    c->cancel = cancel;
-    ss_parallel_for(ex, threads, w, row_job, c);
+    int k = 0;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x <= y; x++) {
+            s->cxy[k][0] = x, s->cxy[k][1] = y;
+            s->ci[(size_t)y * w + x] = k++;
+        }
+    ss_parallel_for(ex, threads, nchunks, chunk_job, s);
     if (cancel && *cancel) {
         st = ss_error_set(err, SS_ERR_INTERRUPTED, "fast filter: interrupted");
         goto done;
     }
-    size_t total = 0;
-    for (int y = 0; y < w; y++)
-        if (c->rows[y].fail) {
+    for (int j = 0; j < nchunks; j++)
+        if (c->rows[j].fail) {
             st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate the weights of a %d level", w);
             goto done;
         }
-    for (size_t i = 0; i < tex; i++)
-        total += c->count[i] + kernel_pad(c->count[i] - c->nfixed[i]);
+    size_t total = 0;
+    for (int y = 0; y < w; y++)
+        for (int x = 0; x < w; x++) {
+            int cx, cy;
+            canonical(w, x, y, &cx, &cy);
+            const texel_cut *tc = &s->tc[s->ci[(size_t)cy * w + cx]];
+            lv->start[(size_t)y * w + x] = (uint32_t)(total < UINT32_MAX ? total : UINT32_MAX);
+            total += tc->count + kernel_pad(tc->count - tc->nfixed);
+        }
     if (total > UINT32_MAX) {
         st = ss_error_set(err, SS_ERR_LIMIT, "fast filter: the %d level needs more than 2^32 weights", w);
         goto done;
     }
+    lv->start[tex] = (uint32_t)total;
     lv->idx = malloc((total ? total : 1) * sizeof *lv->idx);
     lv->s = malloc((total ? total : 1) * sizeof *lv->s);
     if (!lv->idx || !lv->s) {
         st = ss_error_set(err, SS_ERR_NOMEM, "fast filter: cannot allocate %zu weights", total);
         goto done;
     }
-    size_t pos = 0, t0 = 0;
-    for (int y = 0; y < w; y++) {
-        const entries *e = &c->rows[y];
-        size_t j = 0;
-        for (int x = 0; x < w; x++, t0++) {
-            lv->start[t0] = (uint32_t)pos;
-            lv->split[t0] = (uint32_t)(pos + c->nfixed[t0]);
-            size_t fpos = pos, kpos = pos + c->nfixed[t0];
-            for (size_t k = 0; k < c->count[t0]; k++, j++) {
-                size_t dst = e->fixed[j] ? fpos++ : kpos++;
-                lv->idx[dst] = e->idx[j];
-                lv->s[dst] = e->s[j];
-            }
-            pos += c->count[t0];
-            /* Zero weights on a copy of the last node (finite, so 0 W L = 0). */
-            for (size_t k = kernel_pad(c->count[t0] - c->nfixed[t0]); k > 0; k--, pos++) {
-                lv->idx[pos] = lv->idx[pos - 1];
-                lv->s[pos] = 0.0f;
-            }
-        }
-    }
-    lv->start[tex] = (uint32_t)pos;
+    ss_parallel_for(ex, threads, w, assemble_job, s);
 done:
-    if (c->rows)
-        for (int y = 0; y < w; y++) {
-            free(c->rows[y].idx);
-            free(c->rows[y].s);
-            free(c->rows[y].fixed);
+    if (c && c->rows)
+        for (int j = 0; j < nchunks; j++) {
+            free(c->rows[j].idx);
+            free(c->rows[j].s);
+            free(c->rows[j].fixed);
         }
-    free(c->rows);
-    free(c->count);
-    free(c->nfixed);
+    if (c)
+        free(c->rows);
+    if (s) {
+        free(s->cxy);
+        free(s->ci);
+        free(s->tc);
+    }
+    free(s);
     free(c);
     if (st != SS_OK)
         ss_fast_table_free(lv);

@@ -151,17 +151,45 @@ static void copy_unfiltered(const ss_cubemap *src, ss_cubemap *out, int level)
 }
 
 /* The default method is the fast one where it applies and was measured (docs/fast.md): GGX with
- * karis weighting, a source of the output size times a power of two, outputs up to 256 (its
- * tables grow 4.5x per doubling: 512 takes ~45 M weights). Elsewhere: convolve. */
-static int fast_applies(const ss_cubemap *src, const ss_prefilter_options *opt, int size)
+ * karis weighting, outputs up to 256 (its tables grow 4.5x per doubling: 512 takes ~45 M
+ * weights). Elsewhere: convolve. */
+static int fast_applies(const ss_prefilter_options *opt, int size)
 {
-    if (opt->lobe != SS_LOBE_GGX || opt->weight != SS_WEIGHT_KARIS || opt->pyramid != SS_PYRAMID_SOLID_ANGLE ||
-        size > 256)
-        return 0;
-    int s = size;
-    while (s < src->size)
+    return opt->lobe == SS_LOBE_GGX && opt->weight == SS_WEIGHT_KARIS && opt->pyramid == SS_PYRAMID_SOLID_ANGLE &&
+           size <= 256;
+}
+
+/* The fast method's tables take the output times a power of two, or any source whose exact
+ * halvings end at a small width (96, 384, 640, ...). Another (1000: 500, 250, 125) is
+ * resampled by exact area (ss_cubemap_area_resample) up to a power of two times the output at
+ * least twice as fine as itself (up to 1024; beyond, the next one up), so that the texels that
+ * straddle its texels' edges are narrow (measured, the built-in sky at 96 -> 64 forced through
+ * this path: level 1 rel_l1 0.74 % resampled to 128, 0.20 % to 256, 0.08 % to 512, 1.6 % down
+ * to 64; tables for the 96 source itself: 0.066 %). *tmp holds the resampled cube (or nothing). */
+static ss_status fast_source(const ss_cubemap *src, int size, ss_cubemap *tmp, const ss_cubemap **use, ss_error *err)
+{
+    memset(tmp, 0, sizeof *tmp);
+    *use = src;
+    long long p2 = size;
+    while (p2 < src->size)
+        p2 *= 2;
+    if (p2 == src->size || ss_fast_filter_pyramid_top(src->size) <= SS_FAST_FILTER_MAX_TOP)
+        return SS_OK;
+    long long s = size;
+    while (s < 2LL * src->size)
         s *= 2;
-    return s == src->size;
+    if (s > 1024) { /* its tables' face rotations alone would take 4 x 268 MB: the next size up */
+        s = size;
+        while (s < src->size)
+            s *= 2;
+    }
+    if (s > 8192)
+        return ss_error_set(err, SS_ERR_LIMIT, "prefilter: a source of face width %d would be resampled to %lld for "
+                                               "the fast method (at most 8192)", src->size, s);
+    ss_status st = ss_cubemap_area_resample(src, (int)s, tmp, err);
+    if (st == SS_OK)
+        *use = tmp;
+    return st;
 }
 
 /* The fast method builds its context (the tables) and filters once: for one-shot use. An engine
@@ -172,6 +200,12 @@ static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt
     if (opt->lobe != SS_LOBE_GGX || opt->weight != SS_WEIGHT_KARIS)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast supports the GGX lobe with karis weighting "
                                                      "only (use --method default)");
+    ss_cubemap resampled;
+    const ss_cubemap *use;
+    ss_status st = fast_source(src, size, &resampled, &use, err);
+    if (st != SS_OK)
+        return st;
+    src = use;
     ss_fast_filter_desc d;
     ss_fast_filter_desc_default(&d, size);
     d.source_size = src->size;
@@ -181,10 +215,24 @@ static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt
     d.threads = opt->threads;
     d.executor = opt->executor;
     d.cancel = opt->cancel;
-    ss_fast_filter *f;
-    ss_status st = ss_fast_filter_create(&d, &f, err);
-    if (st != SS_OK)
-        return st;
+    ss_fast_filter *f = opt->fast_context ? *opt->fast_context : NULL;
+    if (!f || !ss_fast_filter_matches(f, &d)) {
+        if (opt->fast_context) {
+            ss_fast_filter_destroy(f);
+            *opt->fast_context = NULL;
+        }
+        ss_fast_cache_result cached;
+        char warning[SS_ERROR_MESSAGE_MAX];
+        if ((st = ss_fast_filter_create_cached(&d, opt->cache_dir, &f, &cached, warning, sizeof warning, err)) !=
+            SS_OK) {
+            ss_cubemap_free(&resampled);
+            return st;
+        }
+        if (warning[0] && opt->warning)
+            opt->warning(opt->warning_user, warning);
+        if (opt->fast_context)
+            *opt->fast_context = f;
+    }
     if ((st = ss_cubemap_alloc(out, size, levels, err)) == SS_OK) {
         st = ss_fast_filter_run(f, src, out, opt->threads, opt->executor, err);
         if (st == SS_OK && opt->cancel && *opt->cancel)
@@ -192,7 +240,9 @@ static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt
         if (st != SS_OK)
             ss_cubemap_free(out);
     }
-    ss_fast_filter_destroy(f);
+    if (!opt->fast_context)
+        ss_fast_filter_destroy(f);
+    ss_cubemap_free(&resampled);
     if (st == SS_OK && opt->progress)
         opt->progress(opt->progress_user, 1.0);
     return st;
@@ -214,7 +264,7 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
         opt->mapping > SS_MAPPING_UE4)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: invalid lobe or mapping");
     int levels = ss_prefilter_level_count(opt, size);
-    if (!reference && (opt->method == SS_METHOD_FAST || (opt->method == SS_METHOD_DEFAULT && fast_applies(src, opt, size))))
+    if (!reference && (opt->method == SS_METHOD_FAST || (opt->method == SS_METHOD_DEFAULT && fast_applies(opt, size))))
         return run_fast(src, opt, size, levels, out, err);
 
     ss_cubemap pyr;

@@ -222,8 +222,6 @@ ss_status ss_read_dds(const char *path, const ss_limits *lim, int all_levels, ss
             off += (uint64_t)w * w * bpp;
         }
     }
-    if (!all_levels)
-        ss_cubemap_build_mips(out, 0);
 done:
     if (st != SS_OK)
         ss_cubemap_free(out);

@@ -34,78 +34,76 @@ typedef struct eq_job {
     const ss_image *eq;
     ss_cubemap *out;
     int n;
-    double cr, sr; /* cos / sin of the rotation */
+    double a;        /* the rotation (radians): azimuth phi -> phi + a */
+    double *phi_col; /* per side face (+X -X +Z -Z) and sub-sample column: its azimuth + a */
 } eq_job;
 
-/* Bilinear read of the equirect at continuous (u, v) in [0, 1]: wraps in u, clamps in v. */
-static void eq_bilinear(const ss_image *eq, double u, double v, double rgb[3])
+/* Bilinear read of the equirect at continuous (u, v), u in [0, 1) (wraps), v in [0, 1]
+ * (clamps); acc += wt * the read. */
+static void eq_bilinear_add(const ss_image *eq, double u, double v, double wt, double acc[3])
 {
     int w = eq->width, h = eq->height, ch = eq->channels;
     double fx = u * w - 0.5, fy = v * h - 0.5;
     double x0f = floor(fx), y0f = floor(fy);
     double ax = fx - x0f, ay = fy - y0f;
-    long x0 = (long)x0f % w;
-    if (x0 < 0)
-        x0 += w;
-    long x1 = (x0 + 1) % w;
+    long x0 = (long)x0f;
+    x0 = x0 < 0 ? x0 + w : x0 >= w ? x0 - w : x0; /* u in [0, 1): x0 in [-1, w - 1] */
+    long x1 = x0 + 1 < w ? x0 + 1 : 0;
     long y0 = (long)y0f, y1 = y0 + 1;
-    if (y0 < 0)
-        y0 = 0;
-    if (y1 < 0)
-        y1 = 0;
-    if (y0 > h - 1)
-        y0 = h - 1;
-    if (y1 > h - 1)
-        y1 = h - 1;
-    const float *p00 = eq->data + ((size_t)y0 * (size_t)w + (size_t)x0) * (size_t)ch;
-    const float *p10 = eq->data + ((size_t)y0 * (size_t)w + (size_t)x1) * (size_t)ch;
-    const float *p01 = eq->data + ((size_t)y1 * (size_t)w + (size_t)x0) * (size_t)ch;
-    const float *p11 = eq->data + ((size_t)y1 * (size_t)w + (size_t)x1) * (size_t)ch;
-    double w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
+    y0 = y0 < 0 ? 0 : y0 > h - 1 ? h - 1 : y0;
+    y1 = y1 < 0 ? 0 : y1 > h - 1 ? h - 1 : y1;
+    const float *r0 = eq->data + (size_t)y0 * (size_t)w * (size_t)ch, *r1 = eq->data + (size_t)y1 * (size_t)w * (size_t)ch;
+    const float *p00 = r0 + (size_t)x0 * ch, *p10 = r0 + (size_t)x1 * ch, *p01 = r1 + (size_t)x0 * ch,
+                *p11 = r1 + (size_t)x1 * ch;
+    double w00 = (1 - ax) * (1 - ay) * wt, w10 = ax * (1 - ay) * wt, w01 = (1 - ax) * ay * wt, w11 = ax * ay * wt;
     for (int c = 0; c < 3; c++) {
         int k = ch >= 3 ? c : 0;
-        rgb[c] = w00 * p00[k] + w10 * p10[k] + w01 * p01[k] + w11 * p11[k];
+        acc[c] += w00 * p00[k] + w10 * p10[k] + w01 * p01[k] + w11 * p11[k];
     }
 }
 
-static void eq_row(void *ctx, int index)
+/* Azimuth phi (+ the rotation) to u in [0, 1). */
+static double eq_u(double phi)
 {
+    double u = 0.5 + phi / (2.0 * M_PI);
+    u -= floor(u);
+    return u < 1.0 ? u : 0.0;
+}
+
+/* Row y of all six faces. The faces share their sub-sample grid (s, t), so what depends only
+ * on it is computed once per sample for all of them: the Jacobian, the polar angle of the four
+ * side faces (dy = -t / |d| on each) and of +-Y (dy = +-1 / |d|), whose azimuths are
+ * atan2(-s, +-t); a side face's azimuth depends on s alone (phi_col). Azimuth of dir d:
+ * atan2(-d_x, d_z) (io.h's mapping); a rotation by a adds a. */
+static void eq_row(void *ctx, int y)
+{
+    static const int side[4] = {SS_FACE_PX, SS_FACE_NX, SS_FACE_PZ, SS_FACE_NZ};
     const eq_job *j = ctx;
-    int fs = j->out->size, n = j->n;
-    int face = index / fs, y = index % fs;
+    int fs = j->out->size, n = j->n, cols = fs * n;
     for (int x = 0; x < fs; x++) {
-        double acc[3] = {0, 0, 0}, wsum = 0;
+        double acc[6][3] = {{0}}, wsum = 0;
         for (int sy = 0; sy < n; sy++) {
             double t = 2.0 * (y + (sy + 0.5) / n) / fs - 1.0;
             for (int sx = 0; sx < n; sx++) {
+                int col = x * n + sx;
                 double s = 2.0 * (x + (sx + 0.5) / n) / fs - 1.0;
-                double r2 = 1.0 + s * s + t * t;
-                double wt = 1.0 / (r2 * sqrt(r2));
-                double d[3];
-                ss_face_st_to_dir(face, s, t, d);
-                double inv = 1.0 / sqrt(r2);
-                /* Environment turned by +angle (from +Z towards +X): look up the inverse. */
-                double dx = d[0] * inv, dy = d[1] * inv, dz = d[2] * inv;
-                double ex = dx * j->cr - dz * j->sr, ez = dx * j->sr + dz * j->cr;
-                if (dy > 1.0)
-                    dy = 1.0;
-                if (dy < -1.0)
-                    dy = -1.0;
-                double u = 0.5 + atan2(-ex, ez) / (2.0 * M_PI);
-                double v = acos(dy) / M_PI;
-                double rgb[3];
-                eq_bilinear(j->eq, u, v, rgb);
-                acc[0] += wt * rgb[0];
-                acc[1] += wt * rgb[1];
-                acc[2] += wt * rgb[2];
+                double r2 = 1.0 + s * s + t * t, r = sqrt(r2);
+                double wt = 1.0 / (r2 * r);
+                double vs = acos(fmax(-1.0, fmin(1.0, -t / r))) / M_PI, vy = acos(1.0 / r) / M_PI;
+                for (int k = 0; k < 4; k++)
+                    eq_bilinear_add(j->eq, eq_u(j->phi_col[k * cols + col]), vs, wt, acc[side[k]]);
+                eq_bilinear_add(j->eq, eq_u(atan2(-s, t) + j->a), vy, wt, acc[SS_FACE_PY]);
+                eq_bilinear_add(j->eq, eq_u(atan2(-s, -t) + j->a), 1.0 - vy, wt, acc[SS_FACE_NY]);
                 wsum += wt;
             }
         }
-        float *o = ss_cubemap_texel(j->out, 0, face, x, y);
-        o[0] = (float)(acc[0] / wsum);
-        o[1] = (float)(acc[1] / wsum);
-        o[2] = (float)(acc[2] / wsum);
-        o[3] = 1.0f;
+        for (int f = 0; f < 6; f++) {
+            float *o = ss_cubemap_texel(j->out, 0, f, x, y);
+            o[0] = (float)(acc[f][0] / wsum);
+            o[1] = (float)(acc[f][1] / wsum);
+            o[2] = (float)(acc[f][2] / wsum);
+            o[3] = 1.0f;
+        }
     }
 }
 
@@ -257,8 +255,27 @@ ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_d
     double nn = ceil(SS_EQ_SUB_PER_PIXEL * texel / pixel);
     int n = nn < 2 ? 2 : nn > SS_EQ_MAX_SUB ? SS_EQ_MAX_SUB : (int)nn;
     double a = fmod(rotate_deg, 360.0) * M_PI / 180.0;
-    eq_job j = {&cur, out, n, cos(a), sin(a)};
-    ss_parallel_for(NULL, 0, 6 * face_size, eq_row, &j);
+    size_t cols = (size_t)face_size * (size_t)n;
+    double *phi_col = malloc(4 * cols * sizeof *phi_col);
+    if (!phi_col) {
+        if (owned)
+            ss_image_free(&cur);
+        free(bright);
+        ss_cubemap_free(out);
+        return ss_error_set(err, SS_ERR_NOMEM, "equirect: cannot allocate %zu columns", cols);
+    }
+    /* Side faces' azimuths, atan2(-d_x, d_z): +X d = (1, -t, -s), -X (-1, -t, s), +Z (s, -t, 1),
+     * -Z (-s, -t, -1) (cubemap.h). */
+    for (size_t c = 0; c < cols; c++) {
+        double sc = 2.0 * ((double)(c / (size_t)n) + ((double)(c % (size_t)n) + 0.5) / n) / face_size - 1.0;
+        phi_col[c] = atan2(-1.0, -sc) + a;
+        phi_col[cols + c] = atan2(1.0, sc) + a;
+        phi_col[2 * cols + c] = atan2(-sc, 1.0) + a;
+        phi_col[3 * cols + c] = atan2(sc, -1.0) + a;
+    }
+    eq_job j = {&cur, out, n, a, phi_col};
+    ss_parallel_for(NULL, 0, face_size, eq_row, &j);
+    free(phi_col);
     if (owned)
         ss_image_free(&cur);
     if (nbright > 0) {
@@ -267,7 +284,7 @@ ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_d
         double px = fmax(2.0 * M_PI / eq->width, M_PI / eq->height);
         int m = (int)ceil(24.0 * px / texel);
         m = m < 4 ? 4 : m > 32 ? 32 : m;
-        splat_bright(eq, bright, out, j.cr, j.sr, m);
+        splat_bright(eq, bright, out, cos(a), sin(a), m);
     }
     free(bright);
     ss_cubemap_build_mips(out, 0);

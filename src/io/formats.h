@@ -15,7 +15,8 @@ ss_status ss_read_exr(const char *path, const ss_limits *lim, ss_image *out, ss_
 ss_status ss_read_png(const char *path, const ss_limits *lim, ss_image *out, ss_error *err);
 
 /* ---- cube readers (KTX2 RGBA16F/RGBA32F cubemaps, DDS DX10 cubemaps) ----
- * all_levels: keep every stored level (else level 0 only, then the full chain is rebuilt).
+ * all_levels: keep every stored level (else level 0 only, in a full chain whose mips the caller
+ * builds: load.c's finish_cube, after sanitising).
  * levels_json (may be NULL): receives the splitsum.levels key/value, or "". */
 ss_status ss_read_ktx2(const char *path, const ss_limits *lim, int all_levels, ss_cubemap *out,
                        char *levels_json, size_t levels_json_size, ss_error *err);

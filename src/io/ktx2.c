@@ -565,8 +565,6 @@ ss_status ss_read_ktx2(const char *path, const ss_limits *lim, int all_levels, s
             ss_unpack_texels(vi->pixel, buf, n, out->level[k] + 4 * t);
         }
     }
-    if (!all_levels)
-        ss_cubemap_build_mips(out, 0);
 done:
     if (st != SS_OK)
         ss_cubemap_free(out);

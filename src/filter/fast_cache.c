@@ -1,0 +1,420 @@
+/* The fast filter's tables on disk (fastfilter.h): a context's pyramid geometry, face
+ * rotations and weight tables depend only on its description, so a command line that filters
+ * one probe can read them instead of building them (a 128 context: ~150 ms to build, a few ms
+ * to read).
+ *
+ * File: a fixed header, then the arrays in a fixed order, each but the scalars starting on a
+ * 64-byte boundary (zero padding), native byte order (a file from a machine of the other order
+ * is stale, not misread). It is mapped, and the context uses the arrays in place:
+ *   header   "splitsum-fast\0\0\0", u32 0x01020304, u32 SS_FAST_CACHE_REVISION,
+ *            char[24] the build's key (SS_FAST_CACHE_KEY: a hash of the sources that build the
+ *            tables), i32 source_size size levels mapping plevels, f64 tolerance scale,
+ *            u64 payload bytes, u64 payload checksum
+ *   payload  pyramid: om per level, geo, lev0; perm; per level >= 1: u32 has_table, then
+ *            f32 k1, u64 n, start (w^2 + 1), split (w^2), idx (n), s (n), inv_den (w^2)
+ * Nothing in the file is trusted: the header must match the description and the build, the
+ * checksum the payload, and every offset and index must be in range before the context is
+ * used (the gathers index memory with them). */
+#include <dirent.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "fast_cache_key.h"
+#include "fast_context.h"
+#include "io/formats.h"
+
+/* Bumped with any change of the file's layout. */
+#define SS_FAST_CACHE_REVISION 1u
+#define MAGIC "splitsum-fast\0\0"
+
+typedef struct header {
+    char magic[16];
+    uint32_t order, revision;
+    char key[24];
+    int32_t source_size, size, levels, mapping, plevels, pad;
+    double tolerance;
+    uint64_t payload, checksum;
+} header;
+
+/* The checksum of everything after the header, padding included: Fletcher's two running sums
+ * (Fletcher 1982) over 32-bit words in 8 lanes (word i to lane i mod 8) with 64-bit sums, mixed
+ * at the end. Adds only, so it vectorises and runs at memory speed; it finds a damaged or
+ * truncated file, not a forged one (the range checks guard the memory). Streaming: any split of
+ * the bytes into calls gives the same sum. */
+#define LANES 8
+#define BLOCK (4 * LANES)
+typedef struct digest {
+    uint64_t a[LANES], b[LANES];
+    unsigned char tail[BLOCK]; /* a block not yet complete */
+    uint64_t bytes;
+} digest;
+
+static void digest_init(digest *h) { memset(h, 0, sizeof *h); }
+
+static void digest_block(uint64_t *a, uint64_t *b, const unsigned char *p)
+{
+    uint32_t w[LANES];
+    memcpy(w, p, sizeof w);
+    for (int k = 0; k < LANES; k++)
+        a[k] += w[k], b[k] += a[k];
+}
+
+static void digest_add(digest *h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    size_t have = (size_t)(h->bytes % BLOCK);
+    h->bytes += n;
+    if (have) {
+        size_t take = n < BLOCK - have ? n : BLOCK - have;
+        memcpy(h->tail + have, p, take);
+        p += take, n -= take;
+        if (have + take < BLOCK)
+            return;
+        digest_block(h->a, h->b, h->tail);
+    }
+    uint64_t a[LANES], b[LANES];
+    memcpy(a, h->a, sizeof a);
+    memcpy(b, h->b, sizeof b);
+    for (; n >= BLOCK; p += BLOCK, n -= BLOCK)
+        digest_block(a, b, p);
+    memcpy(h->a, a, sizeof a);
+    memcpy(h->b, b, sizeof b);
+    memcpy(h->tail, p, n);
+}
+
+static uint64_t digest_final(const digest *h)
+{
+    digest t = *h;
+    size_t have = (size_t)(t.bytes % BLOCK);
+    if (have) {
+        memset(t.tail + have, 0, BLOCK - have);
+        digest_block(t.a, t.b, t.tail);
+    }
+    uint64_t v = t.bytes;
+    for (int k = 0; k < LANES; k++) {
+        v = (v ^ t.a[k]) * 0x9E3779B97F4A7C15ull;
+        v = (v ^ t.b[k]) * 0xC2B2AE3D27D4EB4Full;
+        v ^= v >> 29;
+    }
+    return v;
+}
+
+/* Moves one array of the payload: writes *pp, or reads it (copy: into *pp; else *pp is pointed
+ * into the mapped file, the array the context had allocated freed). 0 on failure. */
+typedef int (*transfer_fn)(void *ctx, void **pp, size_t bytes, int copy);
+
+#define ALIGN 64 /* every array starts on a cache line (the gathers' records, fast_pyramid.c) */
+
+/* The payload in its one order, for writing and for reading: has, k1 and n per level, then that
+ * level's arrays. Returns 0 when a transfer fails, -1 on a level's flag or count out of range. */
+static int walk(ss_fast_filter *f, transfer_fn io, void *ctx, uint32_t *has, float *k1, uint64_t *n)
+{
+    for (int l = 0; l < f->plevels; l++) {
+        size_t w = (size_t)ss_level_size(f->pyr.w0, l);
+        if (!io(ctx, (void **)&f->pyr.om[l], w * w * sizeof(float), 0))
+            return 0;
+    }
+    if (!io(ctx, (void **)&f->pyr.geo, f->pyr.ngeo * sizeof(float), 0) ||
+        !io(ctx, (void **)&f->pyr.lev0, f->pyr.nlev0 * sizeof(float), 0) ||
+        !io(ctx, (void **)&f->perm, f->pyr.off[f->plevels] * 8 * sizeof(uint32_t), 0))
+        return 0;
+    for (int l = 1; l < f->levels; l++) {
+        ss_fast_level *lv = &f->lv[l];
+        size_t tex = (size_t)lv->w * lv->w;
+        void *ph = &has[l], *pk = &k1[l], *pn = &n[l];
+        if (!io(ctx, &ph, sizeof has[l], 1))
+            return 0;
+        if (has[l] != (lv->alpha > 0))
+            return -1;
+        if (!has[l])
+            continue;
+        if (!io(ctx, &pk, sizeof k1[l], 1) || !io(ctx, &pn, sizeof n[l], 1))
+            return 0;
+        if (n[l] > UINT32_MAX)
+            return -1;
+        if (!io(ctx, (void **)&lv->start, (tex + 1) * sizeof(uint32_t), 0) ||
+            !io(ctx, (void **)&lv->split, tex * sizeof(uint32_t), 0) ||
+            !io(ctx, (void **)&lv->idx, (size_t)n[l] * sizeof(uint32_t), 0) ||
+            !io(ctx, (void **)&lv->s, (size_t)n[l] * sizeof(float), 0) ||
+            !io(ctx, (void **)&lv->inv_den, tex * sizeof(float), 0))
+            return 0;
+    }
+    return 1;
+}
+
+typedef struct stream {
+    FILE *fp; /* writing (NULL: the checksum pass) */
+    const unsigned char *map;
+    size_t pos, end; /* offset in the file; reading: the map's size */
+    digest dg;
+} stream;
+
+static int put(void *ctx, void **pp, size_t bytes, int copy)
+{
+    static const unsigned char zero[ALIGN];
+    stream *s = ctx;
+    size_t pad = copy ? 0 : (ALIGN - s->pos % ALIGN) % ALIGN;
+    digest_add(&s->dg, zero, pad);
+    digest_add(&s->dg, *pp, bytes);
+    s->pos += pad + bytes;
+    return !s->fp || (fwrite(zero, 1, pad, s->fp) == pad && fwrite(*pp, 1, bytes, s->fp) == bytes);
+}
+
+static int get(void *ctx, void **pp, size_t bytes, int copy)
+{
+    stream *s = ctx;
+    size_t at = s->pos + (copy ? 0 : (ALIGN - s->pos % ALIGN) % ALIGN);
+    if (at > s->end || bytes > s->end - at)
+        return 0;
+    for (size_t i = s->pos; i < at; i++)
+        if (s->map[i])
+            return 0; /* padding is zeros: any other byte is damage */
+    if (copy) {
+        memcpy(*pp, s->map + at, bytes);
+    } else {
+        free(*pp);
+        *pp = (void *)(s->map + at);
+    }
+    s->pos = at + bytes;
+    return 1;
+}
+
+static void fill_header(header *h, const ss_fast_filter_desc *d, int levels, int plevels)
+{
+    memset(h, 0, sizeof *h);
+    memcpy(h->magic, MAGIC, sizeof h->magic);
+    h->order = 0x01020304u;
+    h->revision = SS_FAST_CACHE_REVISION;
+    snprintf(h->key, sizeof h->key, "%s", SS_FAST_CACHE_KEY);
+    h->source_size = d->source_size, h->size = d->size, h->levels = levels, h->mapping = (int32_t)d->mapping;
+    h->plevels = plevels;
+    h->tolerance = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
+}
+
+int ss_fast_filter_cache_name(const ss_fast_filter_desc *d, char *buf, size_t n)
+{
+    int levels = d->levels ? d->levels : ss_full_chain_levels(d->size);
+    double tol = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
+    int len = snprintf(buf, n, "ggx-%d-from-%d-%dl-%s-t%g-%s.sstables", d->size, d->source_size, levels,
+                       ss_mapping_name(d->mapping), tol, SS_FAST_CACHE_KEY);
+    return len >= 0 && (size_t)len < n ? len : -1;
+}
+
+ss_status ss_fast_filter_save(const ss_fast_filter *cf, const char *path, ss_error *err)
+{
+    ss_fast_filter *f = (ss_fast_filter *)cf; /* walk's writer only reads it */
+    uint32_t has[SS_MAX_LEVELS] = {0};
+    float k1[SS_MAX_LEVELS] = {0};
+    uint64_t n[SS_MAX_LEVELS] = {0};
+    for (int l = 1; l < f->levels; l++)
+        if (f->lv[l].start) {
+            has[l] = 1, k1[l] = f->lv[l].k1;
+            n[l] = f->lv[l].start[(size_t)f->lv[l].w * f->lv[l].w];
+        }
+    /* Two passes: the checksum goes in the header, before the payload. */
+    stream s = {0};
+    s.pos = sizeof(header);
+    digest_init(&s.dg);
+    walk(f, put, &s, has, k1, n);
+    header h;
+    fill_header(&h, &f->d, f->levels, f->plevels);
+    h.payload = s.dg.bytes;
+    h.checksum = digest_final(&s.dg);
+    ss_atomic_file af;
+    ss_status st = ss_atomic_open(&af, path, err);
+    if (st != SS_OK)
+        return st;
+    s.fp = af.fp;
+    s.pos = sizeof(header);
+    digest_init(&s.dg);
+    if (fwrite(&h, sizeof h, 1, af.fp) != 1 || walk(f, put, &s, has, k1, n) != 1) {
+        ss_atomic_abort(&af);
+        return ss_error_set(err, SS_ERR_IO, "%s: cannot write the table cache", path);
+    }
+    return ss_atomic_commit(&af, err);
+}
+
+/* Every offset and index the gathers follow, in range. */
+static int tables_valid(const ss_fast_filter *f, const uint64_t *n)
+{
+    size_t nodes = f->pyr.off[f->plevels], n0 = f->pyr.off[1], nu = f->pyr.nu;
+    for (size_t k = 0; k < nodes; k++)
+        for (int face = 0; face < 6; face++) {
+            uint32_t v = f->perm[8 * k + face];
+            if (v % 4 || v / 4 >= (k < n0 ? n0 : nu))
+                return 0;
+        }
+    for (int l = 1; l < f->levels; l++) {
+        const ss_fast_level *lv = &f->lv[l];
+        if (!lv->start)
+            continue;
+        size_t tex = (size_t)lv->w * lv->w;
+        if (lv->start[0] != 0 || lv->start[tex] != n[l])
+            return 0;
+        for (size_t t = 0; t < tex; t++) {
+            uint32_t a = lv->start[t], b = lv->split[t], e = lv->start[t + 1];
+            if (a > b || b > e || (e - b) % SS_FAST_BLOCK)
+                return 0;
+            for (uint32_t j = a; j < e; j++)
+                if (lv->idx[j] % 4 || lv->idx[j] / 4 >= (j < b ? n0 : nu))
+                    return 0;
+        }
+    }
+    return 1;
+}
+
+ss_status ss_fast_filter_load(const ss_fast_filter_desc *d, const char *path, ss_fast_filter **out, ss_error *err)
+{
+    *out = NULL;
+    int fd = open(path, O_RDONLY);
+    if (fd < 0)
+        return ss_error_set(err, SS_ERR_IO, "%s: cannot open the table cache: %s", path, strerror(errno));
+    struct stat sb;
+    if (fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode) || (uint64_t)sb.st_size < sizeof(header)) {
+        close(fd);
+        return ss_error_set(err, SS_ERR_FORMAT, "%s: not a splitsum table cache", path);
+    }
+    /* Mapped, not read: the arrays are used in place from the page cache. Measured on the
+     * 2-core VM, 16 MB: mapped with MAP_POPULATE 3-4 ms; read() or a copy into private memory
+     * 25-70 ms. The price: a file changed in place under a live mapping would change checked
+     * tables. Caches are only ever replaced whole (a temporary, then a rename: a new file, the
+     * mapping keeps the old one), never written in place. */
+    size_t bytes = (size_t)sb.st_size;
+    unsigned char *map = mmap(NULL, bytes, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    close(fd);
+    if (map == MAP_FAILED)
+        return ss_error_set(err, SS_ERR_IO, "%s: cannot map the table cache: %s", path, strerror(errno));
+    digest dg;
+    digest_init(&dg);
+    digest_add(&dg, map + sizeof(header), bytes - sizeof(header));
+    header h, want;
+    memcpy(&h, map, sizeof h);
+    ss_status st = SS_OK;
+    fill_header(&want, d, d->levels ? d->levels : ss_full_chain_levels(d->size), h.plevels);
+    if (memcmp(h.magic, MAGIC, sizeof h.magic) != 0)
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: not a splitsum table cache", path);
+    else if (h.order != want.order || h.revision != want.revision || memcmp(h.key, want.key, sizeof h.key) != 0)
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: stale table cache (written by another build of splitsum)", path);
+    else if (h.source_size != want.source_size || h.size != want.size || h.levels != want.levels ||
+             h.mapping != want.mapping || h.tolerance != want.tolerance)
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: the table cache is for other parameters", path);
+    ss_fast_filter *f = NULL;
+    if (st == SS_OK && (st = ss_fast_context_begin(d, h.plevels, &f, err)) != SS_OK)
+        st = st == SS_ERR_INVALID_ARG ? ss_error_set(err, SS_ERR_FORMAT, "%s: corrupt table cache", path) : st;
+    if (st != SS_OK) {
+        munmap(map, bytes);
+        return st;
+    }
+    f->map = map;
+    f->map_bytes = bytes;
+    uint32_t has[SS_MAX_LEVELS] = {0};
+    float k1[SS_MAX_LEVELS] = {0};
+    uint64_t n[SS_MAX_LEVELS] = {0};
+    stream s = {NULL, map, sizeof h, bytes, {{0}, {0}, {0}, 0}};
+    int r = walk(f, get, &s, has, k1, n);
+    if (dg.bytes < h.payload)
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: truncated table cache", path);
+    else if (dg.bytes != h.payload || digest_final(&dg) != h.checksum)
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: damaged table cache (checksum)", path);
+    else if (r == 0)
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: truncated table cache", path);
+    else if (r < 0 || s.pos != bytes)
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: corrupt table cache", path);
+    else if (!tables_valid(f, n))
+        st = ss_error_set(err, SS_ERR_FORMAT, "%s: corrupt table cache (an index out of range)", path);
+    if (st != SS_OK) {
+        ss_fast_filter_destroy(f);
+        return st;
+    }
+    for (int l = 1; l < f->levels; l++)
+        f->lv[l].k1 = k1[l];
+    ss_fast_context_finish(f);
+    *out = f;
+    return SS_OK;
+}
+
+/* Removes the caches of the same parameters written by other builds ("NAME-KEY.sstables" with
+ * another KEY), which no build will read again. */
+static void prune_siblings(const char *dir, const char *name)
+{
+    const char *dash = strrchr(name, '-');
+    if (!dash)
+        return;
+    size_t stem = (size_t)(dash - name) + 1;
+    DIR *dp = opendir(dir);
+    if (!dp)
+        return;
+    for (struct dirent *e; (e = readdir(dp)) != NULL;) {
+        size_t len = strlen(e->d_name);
+        if (len > stem && strncmp(e->d_name, name, stem) == 0 && strcmp(e->d_name, name) != 0 &&
+            strcmp(e->d_name + len - 9, ".sstables") == 0 && !strchr(e->d_name + stem, '-')) {
+            char path[4096];
+            if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) < (int)sizeof path)
+                unlink(path);
+        }
+    }
+    closedir(dp);
+}
+
+/* mkdir -p */
+static int make_dirs(const char *dir)
+{
+    char buf[4096];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof buf)
+        return -1;
+    memcpy(buf, dir, n + 1);
+    for (size_t i = 1; i <= n; i++)
+        if (buf[i] == '/' || buf[i] == '\0') {
+            char c = buf[i];
+            buf[i] = '\0';
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return -1;
+            buf[i] = c;
+        }
+    return 0;
+}
+
+ss_status ss_fast_filter_create_cached(const ss_fast_filter_desc *d, const char *dir, ss_fast_filter **out,
+                                       ss_fast_cache_result *result, char *warning, size_t wn, ss_error *err)
+{
+    *result = SS_FAST_CACHE_OFF;
+    if (warning && wn)
+        warning[0] = '\0';
+    if (!dir || !*dir)
+        return ss_fast_filter_create(d, out, err);
+    char name[256], path[4096];
+    if (ss_fast_filter_cache_name(d, name, sizeof name) < 0 ||
+        snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path)
+        return ss_fast_filter_create(d, out, err);
+    ss_error le;
+    ss_error_clear(&le);
+    if (ss_fast_filter_load(d, path, out, &le) == SS_OK) {
+        *result = SS_FAST_CACHE_HIT;
+        return SS_OK;
+    }
+    int absent = le.code == SS_ERR_IO;
+    ss_status st = ss_fast_filter_create(d, out, err);
+    if (st != SS_OK)
+        return st;
+    *result = absent ? SS_FAST_CACHE_BUILT : SS_FAST_CACHE_REBUILT;
+    if (!absent && warning)
+        snprintf(warning, wn, "%s: rebuilt", le.message);
+    ss_error se;
+    if (make_dirs(dir) != 0) {
+        if (warning)
+            snprintf(warning, wn, "%s: cannot create the table cache folder: %s", dir, strerror(errno));
+    } else if (ss_fast_filter_save(*out, path, &se) != SS_OK) {
+        if (warning)
+            snprintf(warning, wn, "%s", se.message);
+    } else {
+        prune_siblings(dir, name);
+    }
+    return SS_OK;
+}
