@@ -54,6 +54,47 @@ target_compile_definitions(splitsum PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}
 if(M_LIBRARY)
   target_link_libraries(splitsum PUBLIC ${M_LIBRARY})
 endif()
+# ---- the GPU backend (gpu.h, docs/gpu.md): Vulkan compute through volk, loaded at run time ----
+find_path(VOLK_INCLUDE_DIR volk.h)
+find_program(GLSLANG_VALIDATOR glslangValidator)
+if(VOLK_INCLUDE_DIR AND GLSLANG_VALIDATOR AND EXISTS ${VOLK_INCLUDE_DIR}/volk.c)
+  set(SPLITSUM_GPU_DEFAULT ON)
+else()
+  set(SPLITSUM_GPU_DEFAULT OFF)
+endif()
+option(SPLITSUM_GPU "Build the Vulkan backend (needs volk.h/volk.c and glslangValidator)" ${SPLITSUM_GPU_DEFAULT})
+if(SPLITSUM_GPU)
+  set(SS_GEN ${CMAKE_CURRENT_BINARY_DIR}/gen)
+  file(MAKE_DIRECTORY ${SS_GEN})
+  # volk's global names renamed (cmake/volk_rename.cmake says why).
+  add_custom_command(OUTPUT ${SS_GEN}/ss_volk_rename.h
+    COMMAND ${CMAKE_COMMAND} -DIN=${VOLK_INCLUDE_DIR}/volk.h -DOUT=${SS_GEN}/ss_volk_rename.h
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/volk_rename.cmake
+    DEPENDS ${VOLK_INCLUDE_DIR}/volk.h ${CMAKE_CURRENT_SOURCE_DIR}/cmake/volk_rename.cmake)
+  set(SS_GPU_GENERATED ${SS_GEN}/ss_volk_rename.h)
+  # The shaders: GLSL -> SPIR-V (glslangValidator -V) -> a C array in the library.
+  file(GLOB SS_GPU_SHADERS CONFIGURE_DEPENDS src/gpu/shaders/*.comp)
+  foreach(shader ${SS_GPU_SHADERS})
+    get_filename_component(sname ${shader} NAME_WE)
+    add_custom_command(OUTPUT ${SS_GEN}/${sname}.spv.c
+      COMMAND ${GLSLANG_VALIDATOR} -V --quiet -o ${SS_GEN}/${sname}.spv ${shader}
+      COMMAND ${CMAKE_COMMAND} -DIN=${SS_GEN}/${sname}.spv -DOUT=${SS_GEN}/${sname}.spv.c -DNAME=ss_spv_${sname}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
+      DEPENDS ${shader} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake)
+    list(APPEND SS_GPU_GENERATED ${SS_GEN}/${sname}.spv.c)
+  endforeach()
+  file(GLOB SS_GPU_SOURCES CONFIGURE_DEPENDS src/gpu/*.c)
+  list(REMOVE_ITEM SS_GPU_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/gpu/gpu_none.c)
+  target_sources(splitsum PRIVATE ${SS_GPU_SOURCES} ${SS_GPU_GENERATED})
+  target_include_directories(splitsum PRIVATE ${SS_GEN} ${VOLK_INCLUDE_DIR})
+  # volk.c is third-party code, not written for the project's warning flags.
+  set_source_files_properties(src/gpu/vk_loader.c PROPERTIES COMPILE_OPTIONS "-w")
+  target_link_libraries(splitsum PRIVATE ${CMAKE_DL_LIBS})
+  install(DIRECTORY src/gpu/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/splitsum/shaders/gpu)
+else()
+  message(STATUS "splitsum: the Vulkan backend is off (volk.h/volk.c or glslangValidator not found)")
+  target_sources(splitsum PRIVATE src/gpu/gpu_none.c)
+endif()
 set_target_properties(splitsum PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB SS_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
@@ -95,6 +136,11 @@ if(SPLITSUM_TESTS)
     target_compile_definitions(${name} PRIVATE SS_SHARED_DATA="${SS_SHARED_DATA}"
       SS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/testtmp" SS_CLI="$<TARGET_FILE:splitsum_cli>")
     target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
+    if(SPLITSUM_GPU)
+      # test_gpu's engine path drives Vulkan through the library's volk (src/gpu/vk.h).
+      target_include_directories(${name} PRIVATE ${SS_GEN} ${VOLK_INCLUDE_DIR})
+      target_compile_definitions(${name} PRIVATE SS_TEST_HAVE_VK=1)
+    endif()
     add_test(NAME ${name} COMMAND ${name})
     set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   endforeach()

@@ -14,6 +14,7 @@
 #include "splitsum/cubemap.h"
 #include "splitsum/error.h"
 #include "splitsum/fastfilter.h"
+#include "splitsum/gpu.h"
 #include "splitsum/image.h"
 #include "splitsum/io.h"
 #include "splitsum/lookup.h"

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/pool.h"
+#include "fast_filter_internal.h"
 #include "fast_gather.h"
 #include "fast_pyramid.h"
 #include "fast_table.h"
@@ -352,3 +353,12 @@ ss_status ss_fast_filter_run(ss_fast_filter *f, const ss_cubemap *src, ss_cubema
     }
     return SS_OK;
 }
+
+/* fast_filter_internal.h: read-only views for the GPU backend. */
+int ss_fast_filter_levels(const ss_fast_filter *f) { return f->levels; }
+int ss_fast_filter_pyramid_levels(const ss_fast_filter *f) { return f->plevels; }
+int ss_fast_filter_source_shift(const ss_fast_filter *f) { return f->src_shift; }
+const ss_fast_filter_desc *ss_fast_filter_desc_of(const ss_fast_filter *f) { return &f->d; }
+const ss_fast_pyramid *ss_fast_filter_pyramid(const ss_fast_filter *f) { return &f->pyr; }
+const uint32_t *ss_fast_filter_perm(const ss_fast_filter *f) { return f->perm; }
+const ss_fast_level *ss_fast_filter_level(const ss_fast_filter *f, int l) { return &f->lv[l]; }
