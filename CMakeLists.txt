@@ -93,7 +93,7 @@ if(SPLITSUM_GPU)
   install(DIRECTORY src/gpu/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/splitsum/shaders/gpu)
 else()
   message(STATUS "splitsum: the Vulkan backend is off (volk.h/volk.c or glslangValidator not found)")
-  target_sources(splitsum PRIVATE src/gpu/gpu_none.c)
+  target_sources(splitsum PRIVATE src/gpu/gpu_none.c src/gpu/gpu_prefilter.c)
 endif()
 set_target_properties(splitsum PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
 

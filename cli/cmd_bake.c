@@ -11,6 +11,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "device.h"
 #include "splitsum/lookup.h"
 #include "signals.h"
 #include "splitsum/io.h"
@@ -34,6 +35,7 @@ static void bake_usage(FILE *out)
             "  --lut-size N        DFG table size (default 128)\n"
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
+            "  --device D          cpu (default) | vulkan: the GGX cube's device (docs/gpu.md)\n"
             "  --quiet             no progress output\n"
             "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup.h\n"
             "preview_ggx.png preview_source.png manifest.json.\n");
@@ -147,14 +149,15 @@ static void json_str(FILE *fp, const char *s)
 typedef struct cube_entry {
     const char *file, *lobe;
     char levels_json[2048];
+    char device[300]; /* where it was filtered (cli_prefilter_on) */
     int size, levels;
 } cube_entry;
 
-static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o, const char *dir, cube_entry *ce,
-                           ss_cubemap *keep, ss_error *err)
+static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o, int device, const char *dir,
+                           cube_entry *ce, ss_cubemap *keep, ss_error *err)
 {
     ss_cubemap out;
-    ss_status st = ss_prefilter(src, o, &out, err);
+    ss_status st = cli_prefilter_on(device, src, o, &out, ce->device, sizeof ce->device, err);
     if (st != SS_OK)
         return st;
     ce->lobe = ss_lobe_name(o->lobe);
@@ -251,7 +254,7 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
 int cmd_bake(int argc, char **argv)
 {
     const char *in = NULL, *dir = NULL, *v;
-    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0;
+    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0, device = CLI_DEVICE_CPU;
     double rotate = 0.0;
     for (int i = 1; i < argc; i++) {
         int r;
@@ -280,6 +283,9 @@ int cmd_bake(int argc, char **argv)
                 return CLI_USAGE;
         } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
             if (r < 0 || !cli_float("--rotate", v, -36000.0, 36000.0, &rotate))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--device", &v)) != 0) {
+            if (r < 0 || (device = cli_parse_device("--device", v)) < 0)
                 return CLI_USAGE;
         } else if (cli_flag(argv, i, "--quiet")) {
             quiet = 1;
@@ -358,9 +364,11 @@ int cmd_bake(int argc, char **argv)
     po.progress = progress_cb;
     po.progress_user = &pg;
     if (st == SS_OK) {
-        progress_phase(&pg, 1, "ggx");
+        progress_phase(&pg, 1, device == CLI_DEVICE_VULKAN ? "ggx (vulkan)" : "ggx");
         po.size = size;
-        st = bake_cube(&src, &po, dir, &cubes[0], &ggx, &err);
+        st = bake_cube(&src, &po, device, dir, &cubes[0], &ggx, &err);
+        if (st == SS_OK && !quiet && device == CLI_DEVICE_VULKAN)
+            fprintf(stderr, "bake: ggx filtered on %s\n", cubes[0].device);
     }
     /* 3. Charlie: from the pyramid level at its own output size */
     if (st == SS_OK) {
@@ -369,7 +377,7 @@ int cmd_bake(int argc, char **argv)
         if (st == SS_OK) {
             po.lobe = SS_LOBE_CHARLIE;
             po.size = charlie_size < small.size ? charlie_size : small.size;
-            st = bake_cube(&small, &po, dir, &cubes[1], NULL, &err);
+            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[1], NULL, &err);
             ss_cubemap_free(&small);
         }
     }
@@ -381,7 +389,7 @@ int cmd_bake(int argc, char **argv)
             po.lobe = SS_LOBE_LAMBERT;
             po.size = lambert_size < small.size ? lambert_size : small.size;
             po.levels = 1;
-            st = bake_cube(&small, &po, dir, &cubes[2], NULL, &err);
+            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[2], NULL, &err);
             ss_cubemap_free(&small);
         }
     }

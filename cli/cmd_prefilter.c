@@ -6,6 +6,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "device.h"
 #include "signals.h"
 #include "splitsum/io.h"
 #include "splitsum/prefilter.h"
@@ -34,6 +35,8 @@ static void usage(FILE *out)
           "  --frame F           duff | pixar-signed | none (frame-free)\n"
           "  --lod-bias B        filtered importance sampling lod bias\n"
           "  --threads T         worker threads (default: all CPUs)\n"
+          "  --device D          cpu (default) | vulkan (the fast method as Vulkan compute, GGX karis;\n"
+          "                      docs/gpu.md)\n"
           "  --format F          ktx2 | dds | exr | hdr (default: from OUT's extension)\n"
           "  --pixel P           rgba16f | rgba32f | b10g11r11 | e5b9g9r9\n"
           "  --layout L          auto | equirect | faces | hcross | vcross | cube\n"
@@ -89,7 +92,7 @@ int cmd_prefilter(int argc, char **argv)
     ss_save_options so;
     ss_save_options_default(&so);
     const char *in = NULL, *out = NULL, *value = NULL;
-    int quiet = 0, r;
+    int quiet = 0, r, device = CLI_DEVICE_CPU;
     ss_error err;
     ss_error_clear(&err);
 
@@ -189,6 +192,9 @@ int cmd_prefilter(int argc, char **argv)
         } else if ((r = cli_opt(argc, argv, &i, "--rotate", &value)) != 0) {
             if (r < 0 || !cli_float("--rotate", value, -3600.0, 3600.0, &lo.rotate_deg))
                 return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--device", &value)) != 0) {
+            if (r < 0 || (device = cli_parse_device("--device", value)) < 0)
+                return CLI_USAGE;
         } else if (cli_flag(argv, i, "--quiet")) {
             quiet = 1;
         } else if (a[0] == '-' && a[1] != '\0') {
@@ -217,7 +223,8 @@ int cmd_prefilter(int argc, char **argv)
         return cli_fail(&err);
     double t1 = seconds_now();
     int src_size = src.size;
-    ss_status st = ss_prefilter(&src, &po, &res, &err);
+    char devname[300];
+    ss_status st = cli_prefilter_on(device, &src, &po, &res, devname, sizeof devname, &err);
     ss_cubemap_free(&src);
     if (st != SS_OK)
         return cli_fail_or_interrupted(&err);
@@ -243,9 +250,9 @@ int cmd_prefilter(int argc, char **argv)
     }
     if (!quiet)
         printf("prefilter: %s -> %s: %d levels of %d (source face %d, %s), %s lobe, %s method; "
-               "load %.2f s, filter %.2f s\n",
+               "load %.2f s, filter %.2f s (%s)\n",
                in, out, res.levels, res.size, src_size, rep.format,
-               ss_lobe_name(po.lobe), ss_method_name(po.method), t1 - t0, t2 - t1);
+               ss_lobe_name(po.lobe), ss_method_name(device == CLI_DEVICE_VULKAN ? SS_METHOD_FAST : po.method), t1 - t0, t2 - t1, devname);
     ss_cubemap_free(&res);
     return CLI_OK;
 }

@@ -2,7 +2,10 @@
 # Installs the Debian 12 packages splitsum needs to build and test. As root it runs apt-get;
 # otherwise it prints the apt-get line and fails, so nothing half-configured follows.
 set -euo pipefail
-pkgs=(build-essential cmake pkg-config clang libclang-rt-dev libstb-dev libopenexr-dev libpng-dev libzstd-dev nodejs npm valgrind glslang-tools)
+# mesa-vulkan-drivers (lavapipe), libvulkan-dev, libvulkan-volk-dev: the Vulkan backend and its tests
+# (docs/gpu.md); CI has no GPU, lavapipe runs the shaders on the CPU.
+pkgs=(build-essential cmake pkg-config clang libclang-rt-dev libstb-dev libopenexr-dev libpng-dev libzstd-dev nodejs npm valgrind glslang-tools
+      mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -29,15 +29,7 @@ static ss_status gpu_create(const ss_cubemap *src, const ss_prefilter_options *o
 static ss_status gpu_prefilter(const ss_cubemap *src, const ss_prefilter_options *opt, ss_cubemap *out,
                                ss_error *err)
 {
-    ss_gpu_filter *g = NULL;
-    ss_status st = gpu_create(src, opt, &g, err);
-    if (st == SS_OK && (st = ss_cubemap_alloc(out, opt->size ? opt->size : src->size, ss_gpu_filter_levels(g), err)) ==
-                           SS_OK) {
-        if ((st = ss_gpu_filter_run(g, src, out, err)) != SS_OK)
-            ss_cubemap_free(out);
-    }
-    ss_gpu_filter_destroy(g);
-    return st;
+    return ss_gpu_prefilter(src, opt, -1, out, NULL, 0, err);
 }
 
 /* The CPU's portable fast filter, same context description. */

@@ -45,6 +45,7 @@
 #include "splitsum/cubemap.h"
 #include "splitsum/error.h"
 #include "splitsum/fastfilter.h"
+#include "splitsum/prefilter.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -95,6 +96,14 @@ ss_status ss_gpu_filter_record(ss_gpu_filter *f, void *command_buffer, uint64_t 
  * values in all). Returns the count written (0 when not timed). */
 int ss_gpu_filter_timing_count(const ss_gpu_filter *f);
 int ss_gpu_filter_timings(const ss_gpu_filter *f, double *ms, int n);
+
+/* ss_prefilter's fast method in one call on the library's own device (mode a): opt as for
+ * ss_prefilter (GGX, karis weighting, method default or fast; size, levels, mapping,
+ * tolerance; threads / executor / cancel for building the tables). device_index: -1 = the first
+ * suitable device. device_name (may be NULL) receives the device's name. The same output as
+ * ss_prefilter with method fast and the portable gather, to float rounding. */
+ss_status ss_gpu_prefilter(const ss_cubemap *src, const ss_prefilter_options *opt, int device_index,
+                           ss_cubemap *out, char *device_name, size_t name_size, ss_error *err);
 
 #ifdef __cplusplus
 }

@@ -55,7 +55,8 @@ ss_status ss_vk_create(ss_vk *vk, int device_index, ss_error *err)
     VkInstanceCreateInfo ici = {.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO, .pApplicationInfo = &app};
     VkResult r = create(&ici, NULL, &vk->instance);
     if (r != VK_SUCCESS)
-        return ss_error_set(err, SS_ERR_UNSUPPORTED, "vulkan: vkCreateInstance failed (%d): no Vulkan driver?", (int)r);
+        return ss_error_set(err, SS_ERR_UNSUPPORTED, "vulkan: vkCreateInstance failed (%d): no Vulkan driver (ICD) found; install one, e.g. Debian "
+                            "mesa-vulkan-drivers (lavapipe)", (int)r);
     ss_status st = load_instance_fns(vk, gipa, err);
     if (st != SS_OK)
         return st;
