@@ -86,3 +86,28 @@ void ss_gpu_layout_fill(const ss_gpu_layout *L, const ss_fast_filter *f, void *c
     }
     memcpy(mem[SS_GPU_PERM], ss_fast_filter_perm(f), 8 * L->nodes * sizeof(uint32_t));
 }
+
+void ss_gpu_layout_traffic(const ss_gpu_layout *L, const ss_fast_filter *f, double *stage0, double *stage1)
+{
+    double s0 = 0, s1 = 0;
+    for (int p = 1; p < L->plevels; p++) {
+        double w = ss_level_size(L->w0, p), nodes = 6 * w * w;
+        s0 += nodes * (p == 1 ? 4 * (16 + 4 + 36) : 4 * 64 + 28) + nodes * (52 + 32);
+    }
+    for (int l = 0; l < L->levels; l++) {
+        const ss_fast_level *lv = ss_fast_filter_level(f, l);
+        double w = ss_level_size(L->size, l), texels = 6 * w * w;
+        if (!lv->start) {
+            s1 += texels * 32;
+            continue;
+        }
+        double fixed = 0, kernel = 0;
+        for (size_t t = 0; t < (size_t)w * w; t++) {
+            fixed += lv->split[t] - lv->start[t];
+            kernel += lv->start[t + 1] - lv->split[t];
+        }
+        s1 += texels * (12 + 12 + 4 + 16) + 6 * (fixed * 28 + kernel * 44);
+    }
+    *stage0 = s0;
+    *stage1 = s1;
+}

@@ -50,3 +50,13 @@ static inline size_t ss_gpu_layout_bytes(const ss_gpu_layout *L, int b)
 void ss_gpu_layout_fill(const ss_gpu_layout *L, const ss_fast_filter *f, void *const mem[SS_GPU_BINDINGS]);
 
 #endif
+
+/* The bandwidth model (docs/gpu.md): bytes one filtering reads and writes, per stage, counting
+ * each load the shaders issue (no cache reuse): stage 0, per level-0 texel its radiance (16),
+ * solid angle (4) and unit moments (36), per node of levels >= 2 its four children's sums and
+ * shifts (4 x 64) and its geometry (28), per node written its sums (52) and record (32);
+ * stage 1, per output texel its offsets (12), direction (12), normalisation (4) and result (16),
+ * per fixed entry index, weight, permutation and texel (4 + 4 + 4 + 16), per kernel entry
+ * index, weight, permutation and record (4 + 4 + 4 + 32). Copy levels: 16 read + 16 written per
+ * texel. */
+void ss_gpu_layout_traffic(const ss_gpu_layout *L, const ss_fast_filter *f, double *stage0, double *stage1);
