@@ -74,13 +74,14 @@ if(SPLITSUM_GPU)
   set(SS_GPU_GENERATED ${SS_GEN}/ss_volk_rename.h)
   # The shaders: GLSL -> SPIR-V (glslangValidator -V) -> a C array in the library.
   file(GLOB SS_GPU_SHADERS CONFIGURE_DEPENDS src/gpu/shaders/*.comp)
+  file(GLOB SS_GPU_INCLUDES CONFIGURE_DEPENDS src/gpu/shaders/*.glsl)
   foreach(shader ${SS_GPU_SHADERS})
     get_filename_component(sname ${shader} NAME_WE)
     add_custom_command(OUTPUT ${SS_GEN}/${sname}.spv.c
       COMMAND ${GLSLANG_VALIDATOR} -V --quiet -o ${SS_GEN}/${sname}.spv ${shader}
       COMMAND ${CMAKE_COMMAND} -DIN=${SS_GEN}/${sname}.spv -DOUT=${SS_GEN}/${sname}.spv.c -DNAME=ss_spv_${sname}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake
-      DEPENDS ${shader} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake)
+      DEPENDS ${shader} ${SS_GPU_INCLUDES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_spirv.cmake)
     list(APPEND SS_GPU_GENERATED ${SS_GEN}/${sname}.spv.c)
   endforeach()
   file(GLOB SS_GPU_SOURCES CONFIGURE_DEPENDS src/gpu/*.c)

@@ -220,6 +220,24 @@ int main(void)
         CHECK_MSG(memcmp(a.data, b.data, ss_cubemap_bytes(32, a.levels)) == 0, "two runs of one context differ");
         printf("tables %zu bytes, working buffers %zu bytes\n", ss_gpu_filter_table_bytes(g),
                ss_gpu_filter_work_bytes(g));
+        /* Tables split over several bindings (as 1024 needs on lavapipe's 128 MiB), forced at 32 by
+         * a 128 KiB binding limit: the same bits. */
+        ss_gpu_desc gd;
+        ss_gpu_desc_default(&gd);
+        gd.max_binding_bytes = 128 << 10;
+        ss_fast_filter_desc fd;
+        ss_fast_filter_desc_default(&fd, 32);
+        ss_gpu_filter *gs = NULL;
+        CHECK(ss_gpu_filter_create(&gd, &fd, &gs, &err) == SS_OK);
+        if (gs) {
+            CHECK(ss_gpu_filter_run(gs, &sky, &b, &err) == SS_OK);
+            CHECK_MSG(memcmp(a.data, b.data, ss_cubemap_bytes(32, a.levels)) == 0, "split tables change the output");
+            ss_gpu_filter_destroy(gs);
+            printf("tables split over 128 KiB bindings: same bits\n");
+        }
+        gd.max_binding_bytes = 32 << 10; /* the indices need 9 such bindings: a clean limit error */
+        CHECK(ss_gpu_filter_create(&gd, &fd, &gs, &err) == SS_ERR_LIMIT && !gs);
+        printf("with 32 KiB bindings: %s\n", err.message);
 #ifdef SS_TEST_HAVE_VK
         check_engine_path(&sky, 32, &a);
 #endif

@@ -29,9 +29,11 @@
  *       offsets must be multiples of the device's minStorageBufferOffsetAlignment.
  *       The context may be destroyed only after the engine's submissions that use it completed.
  *
- * Tables and geometry are uploaded once per context; each run reads only the probe. Every table
- * must fit one storage-buffer binding (maxStorageBufferRange, 128 MiB on lavapipe): create fails
- * with SS_ERR_LIMIT naming the table otherwise (docs/gpu.md lists the bytes per size).
+ * Tables and geometry are uploaded once per context; each run reads only the probe. A binding
+ * addresses at most maxStorageBufferRange bytes (128 MiB on lavapipe): the geometry, the face
+ * permutations and the table's indices and weights are split over up to four bindings each
+ * where they are larger; the other buffers (the engine's included) must fit one. Otherwise create
+ * fails with SS_ERR_LIMIT naming the buffer (docs/gpu.md lists the bytes per size).
  *
  * Thread safety: one context per thread at a time; contexts share no state but volk's loader
  * entry (loaded once per process, thread-safely). The output is deterministic: the same bits on
@@ -60,6 +62,8 @@ typedef struct ss_gpu_desc {
     void *get_instance_proc_addr; /* (b) optional: the engine's PFN_vkGetInstanceProcAddr */
     int device_index;  /* (a): physical device to use, -1 = the first suitable (discrete first) */
     int timestamps;    /* (a): 1 = time each dispatch (ss_gpu_filter_timings) */
+    size_t max_binding_bytes; /* 0 = the device's maxStorageBufferRange; smaller splits the
+                                 tables over more bindings sooner (tests) */
 } ss_gpu_desc;
 
 void ss_gpu_desc_default(ss_gpu_desc *g);

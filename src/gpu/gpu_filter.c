@@ -13,6 +13,17 @@ extern const size_t ss_spv_pyramid_words, ss_spv_gather_words;
 #define GROUP 64       /* local_size_x of both shaders */
 #define MAX_SETS 16    /* distinct (source, output) buffer pairs per context (mode b) */
 #define PUSH_BYTES 64
+#define CHUNKS 4       /* bindings per split buffer (src/gpu/shaders/split.glsl) */
+#define SLOTS (SS_GPU_BINDINGS + 4 * (CHUNKS - 1)) /* every binding of the shaders */
+
+/* The buffers that may be split over CHUNKS bindings, and their order in split.glsl. */
+static const int split_of[SS_GPU_BINDINGS] = {-1, -1, 0, -1, -1, 1, -1, 2, 3};
+
+/* Binding of chunk k of buffer b (k = 0: its own binding). */
+static uint32_t slot(int b, int k)
+{
+    return k == 0 ? (uint32_t)b : (uint32_t)(SS_GPU_BINDINGS + split_of[b] * (CHUNKS - 1) + (k - 1));
+}
 
 enum { PIPE_PYRAMID, PIPE_GATHER, PIPES };
 
@@ -44,6 +55,9 @@ struct ss_gpu_filter {
     int nqueries, timed;
     double ms[2 + 2 * SS_MAX_LEVELS];
     size_t table_bytes, work_bytes;
+    VkDeviceSize chunk; /* bytes per binding of a split buffer */
+    int split;          /* 1: some buffer spans several bindings (split.glsl's SPLIT) */
+    uint32_t shift;     /* log2 of the words per chunk (CHUNK_SHIFT), 31 when not split */
 };
 
 static const char *const buffer_names[SS_GPU_BINDINGS] = {"source", "output", "geometry", "pyramid sums",
@@ -71,12 +85,12 @@ static ss_status vkfail(ss_error *err, const char *what, VkResult r)
 static ss_status create_pipelines(ss_gpu_filter *f, ss_error *err)
 {
     ss_vk *vk = &f->vk;
-    VkDescriptorSetLayoutBinding b[SS_GPU_BINDINGS];
-    for (uint32_t i = 0; i < SS_GPU_BINDINGS; i++)
+    VkDescriptorSetLayoutBinding b[SLOTS];
+    for (uint32_t i = 0; i < SLOTS; i++)
         b[i] = (VkDescriptorSetLayoutBinding){.binding = i, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                                               .descriptorCount = 1, .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT};
     VkDescriptorSetLayoutCreateInfo dci = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                           .bindingCount = SS_GPU_BINDINGS, .pBindings = b};
+                                           .bindingCount = SLOTS, .pBindings = b};
     VkResult r = vk->d.vkCreateDescriptorSetLayout(vk->device, &dci, NULL, &f->dsl);
     if (r != VK_SUCCESS)
         return vkfail(err, "vkCreateDescriptorSetLayout", r);
@@ -86,6 +100,9 @@ static ss_status create_pipelines(ss_gpu_filter *f, ss_error *err)
     if ((r = vk->d.vkCreatePipelineLayout(vk->device, &pci, NULL, &f->layout)) != VK_SUCCESS)
         return vkfail(err, "vkCreatePipelineLayout", r);
     const uint32_t *code[PIPES] = {ss_spv_pyramid, ss_spv_gather};
+    uint32_t spec[2] = {f->shift, f->split ? VK_TRUE : VK_FALSE};
+    VkSpecializationMapEntry se[2] = {{0, 0, 4}, {1, 4, 4}};
+    VkSpecializationInfo si = {2, se, sizeof spec, spec};
     size_t words[PIPES] = {ss_spv_pyramid_words, ss_spv_gather_words};
     for (int p = 0; p < PIPES; p++) {
         VkShaderModuleCreateInfo mci = {.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
@@ -95,12 +112,13 @@ static ss_status create_pipelines(ss_gpu_filter *f, ss_error *err)
         VkComputePipelineCreateInfo cpi = {
             .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
             .stage = {.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
-                      .stage = VK_SHADER_STAGE_COMPUTE_BIT, .module = f->mod[p], .pName = "main"},
+                      .stage = VK_SHADER_STAGE_COMPUTE_BIT, .module = f->mod[p], .pName = "main",
+                      .pSpecializationInfo = &si},
             .layout = f->layout};
         if ((r = vk->d.vkCreateComputePipelines(vk->device, VK_NULL_HANDLE, 1, &cpi, NULL, &f->pipe[p])) != VK_SUCCESS)
             return vkfail(err, "vkCreateComputePipelines", r);
     }
-    VkDescriptorPoolSize ps = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, MAX_SETS * SS_GPU_BINDINGS};
+    VkDescriptorPoolSize ps = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, MAX_SETS * SLOTS};
     VkDescriptorPoolCreateInfo dpi = {.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = MAX_SETS,
                                       .poolSizeCount = 1, .pPoolSizes = &ps};
     if ((r = vk->d.vkCreateDescriptorPool(vk->device, &dpi, NULL, &f->pool)) != VK_SUCCESS)
@@ -109,17 +127,35 @@ static ss_status create_pipelines(ss_gpu_filter *f, ss_error *err)
 }
 
 /* Device buffers for the tables and the working sums, and the staging copy of the tables. */
-static ss_status create_buffers(ss_gpu_filter *f, ss_error *err)
+static ss_status create_buffers(ss_gpu_filter *f, VkDeviceSize max_binding, ss_error *err)
 {
     ss_vk *vk = &f->vk;
     const ss_gpu_layout *L = &f->L;
     VkDeviceSize range = vk->props.limits.maxStorageBufferRange, staged = 0;
-    for (int b = 0; b < SS_GPU_BINDINGS; b++)
-        if (ss_gpu_layout_bytes(L, b) > range)
+    /* A split buffer's chunks: a power of two of bytes (so the shaders split an index with a
+     * shift), within the range and max_binding_bytes, a multiple of the offset alignment. */
+    VkDeviceSize limit = max_binding && max_binding < range ? max_binding : range;
+    f->chunk = 256;
+    while (f->chunk * 2 <= limit)
+        f->chunk *= 2;
+    if (f->chunk > limit || f->chunk % vk->props.limits.minStorageBufferOffsetAlignment)
+        return ss_error_set(err, SS_ERR_UNSUPPORTED, "vulkan: storage-buffer range %llu too small",
+                            (unsigned long long)limit);
+    for (int b = 0; b < SS_GPU_BINDINGS; b++) {
+        size_t n = ss_gpu_layout_bytes(L, b);
+        VkDeviceSize most = split_of[b] >= 0 ? CHUNKS * f->chunk : range;
+        if (n > most)
             return ss_error_set(err, SS_ERR_LIMIT,
-                                "vulkan: the %s (%zu bytes) exceed the device's maxStorageBufferRange (%llu bytes) "
-                                "at source %d, output %d",
-                                buffer_names[b], ss_gpu_layout_bytes(L, b), (unsigned long long)range, L->w0, L->size);
+                                "vulkan: the %s (%zu bytes) exceed %s (%llu bytes) at source %d, output %d",
+                                buffer_names[b], n, split_of[b] >= 0 ? "four storage-buffer bindings" :
+                                "the device's maxStorageBufferRange", (unsigned long long)most, L->w0, L->size);
+        if (split_of[b] >= 0 && n > f->chunk)
+            f->split = 1;
+    }
+    f->shift = 31;
+    if (f->split)
+        for (f->shift = 0; ((VkDeviceSize)4 << f->shift) < f->chunk; f->shift++)
+            ;
     ss_status st;
     for (int b = 0; b < SS_GPU_BINDINGS; b++) {
         int io = b == SS_GPU_SRC || b == SS_GPU_OUT;
@@ -192,7 +228,7 @@ ss_status ss_gpu_filter_create(const ss_gpu_desc *g, const ss_fast_filter_desc *
     if ((st = ss_fast_filter_create(&cd, &f->cpu, err)) != SS_OK)
         goto fail;
     ss_gpu_layout_init(&f->L, f->cpu);
-    if ((st = create_buffers(f, err)) != SS_OK || (st = create_pipelines(f, err)) != SS_OK)
+    if ((st = create_buffers(f, g->max_binding_bytes, err)) != SS_OK || (st = create_pipelines(f, err)) != SS_OK)
         goto fail;
     if (f->vk.own && (st = create_mode_a(f, g->timestamps, err)) != SS_OK)
         goto fail;
@@ -264,17 +300,25 @@ static ss_status get_set(ss_gpu_filter *f, VkBuffer src, VkDeviceSize so, VkBuff
     VkResult r = vk->d.vkAllocateDescriptorSets(vk->device, &ai, set);
     if (r != VK_SUCCESS)
         return vkfail(err, "vkAllocateDescriptorSets", r);
-    VkDescriptorBufferInfo bi[SS_GPU_BINDINGS];
-    VkWriteDescriptorSet w[SS_GPU_BINDINGS];
-    for (int b = 0; b < SS_GPU_BINDINGS; b++) {
-        bi[b] = (VkDescriptorBufferInfo){f->buf[b].buf, 0, VK_WHOLE_SIZE};
-        w[b] = (VkWriteDescriptorSet){.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = *set,
-                                      .dstBinding = (uint32_t)b, .descriptorCount = 1,
-                                      .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &bi[b]};
-    }
+    VkDescriptorBufferInfo bi[SLOTS];
+    VkWriteDescriptorSet w[SLOTS];
+    int n = 0;
+    for (int b = 0; b < SS_GPU_BINDINGS; b++)
+        for (int k = 0; k < (split_of[b] >= 0 ? CHUNKS : 1); k++, n++) {
+            VkDeviceSize bytes = f->buf[b].bytes, at = (VkDeviceSize)k * f->chunk;
+            if (split_of[b] < 0)
+                bi[n] = (VkDescriptorBufferInfo){f->buf[b].buf, 0, VK_WHOLE_SIZE};
+            else if (at < bytes) /* chunk k, the last one shorter */
+                bi[n] = (VkDescriptorBufferInfo){f->buf[b].buf, at, bytes - at < f->chunk ? bytes - at : f->chunk};
+            else /* unused: a valid range that is never read */
+                bi[n] = (VkDescriptorBufferInfo){f->buf[b].buf, 0, bytes < f->chunk ? bytes : f->chunk};
+            w[n] = (VkWriteDescriptorSet){.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = *set,
+                                          .dstBinding = slot(b, k), .descriptorCount = 1,
+                                          .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &bi[n]};
+        }
     bi[SS_GPU_SRC] = (VkDescriptorBufferInfo){src, so, ss_gpu_filter_source_bytes(f)};
     bi[SS_GPU_OUT] = (VkDescriptorBufferInfo){out, oo, ss_gpu_filter_output_bytes(f)};
-    vk->d.vkUpdateDescriptorSets(vk->device, SS_GPU_BINDINGS, w, 0, NULL);
+    vk->d.vkUpdateDescriptorSets(vk->device, (uint32_t)n, w, 0, NULL);
     f->sets[f->nsets++] = (set_key){src, out, so, oo, *set};
     return SS_OK;
 }

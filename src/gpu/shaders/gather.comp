@@ -1,4 +1,5 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Stage 1 of the fast filter on the GPU (docs/gpu.md): one output level per dispatch, one
 // invocation per output texel (all six faces). The sums of src/filter/fast_gather.c (the
 // portable gather, ss_fast_gather_row) in the same order: fixed entries (level-0 texels of the
@@ -9,13 +10,13 @@ layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer Src { float src[]; };     // level 0, RGBA face-major
 layout(std430, binding = 1) writeonly buffer Out { float dst[]; };    // all levels, RGBA face-major
-layout(std430, binding = 2) readonly buffer Geom { float geom[]; };   // see gpu_layout.h
+#include "split.glsl" // geom(i): binding 2, split when large
 layout(std430, binding = 3) readonly buffer Run { float run[]; };     // stage 0's SoA sums
 layout(std430, binding = 4) readonly buffer Rec { uint rec[]; };      // stage 0's records
-layout(std430, binding = 5) readonly buffer Perm { uint perm[]; };    // 8 words per node
+SS_SPLIT_BUFFER(uint, perm, 5, 12, 13, 14)  // 8 words per node
 layout(std430, binding = 6) readonly buffer Tab { uint tab[]; };      // start (w^2 + 1), split (w^2)
-layout(std430, binding = 7) readonly buffer Idx { uint idx[]; };      // entries: table index
-layout(std430, binding = 8) readonly buffer Wt { float sw[]; };       // entries: weight share
+SS_SPLIT_BUFFER(uint, idx, 7, 15, 16, 17)   // entries: table index
+SS_SPLIT_BUFFER(float, sw, 8, 18, 19, 20)   // entries: weight share
 
 layout(push_constant) uniform P {
     uint mode;     // 0: copy the probe, 1: copy pyramid level, 2: gather
@@ -56,7 +57,7 @@ void main()
         return;
     }
     if (pc.mode == 1u) {
-        precise float inv = 1.0 / geom[pc.om0 + t];
+        precise float inv = 1.0 / geom(pc.om0 + t);
         uint g = pc.node0 + i;
         dst[o] = run[g] * inv;
         dst[o + 1u] = run[pc.nu + g] * inv;
@@ -64,19 +65,19 @@ void main()
         dst[o + 3u] = 1.0;
         return;
     }
-    float d[3] = float[3](geom[pc.dir0 + 3u * i], geom[pc.dir0 + 3u * i + 1u], geom[pc.dir0 + 3u * i + 2u]);
+    float d[3] = float[3](geom(pc.dir0 + 3u * i), geom(pc.dir0 + 3u * i + 1u), geom(pc.dir0 + 3u * i + 2u));
     uint e = tab[pc.tab0 + t], e1 = tab[pc.tab0 + n + 1u + t], e2 = tab[pc.tab0 + t + 1u];
     precise vec3 acc = vec3(0.0);
     for (; e < e1; e++) {
-        uint k = perm[face + 2u * idx[pc.ent0 + e]]; // 4 x the level-0 texel: its first float
+        uint k = perm(face + 2u * idx(pc.ent0 + e)); // 4 x the level-0 texel: its first float
         precise vec3 L = vec3(src[k], src[k + 1u], src[k + 2u]);
-        acc += sw[pc.ent0 + e] * L;
+        acc += sw(pc.ent0 + e) * L;
     }
     for (; e < e2; e += 8u) {
         vec3 fl[8];
         float wt[8];
         for (uint j = 0u; j < 8u; j++) {
-            uint b = 2u * perm[pc.perm1 + face + 2u * idx[pc.ent0 + e + j]]; // the record's first word
+            uint b = 2u * perm(pc.perm1 + face + 2u * idx(pc.ent0 + e + j)); // the record's first word
             precise float v0 = uintBitsToFloat(rec[b]), v1 = uintBitsToFloat(rec[b + 1u]),
                           v2 = uintBitsToFloat(rec[b + 2u]), v3 = uintBitsToFloat(rec[b + 3u]),
                           v4 = uintBitsToFloat(rec[b + 4u]), v5 = uintBitsToFloat(rec[b + 5u]);
@@ -89,14 +90,14 @@ void main()
             precise float m = uintBitsToFloat(n6 & 0xFFFF0000u);
             precise float ee = rx * rx + ry * ry + rz * rz;
             precise float q = 0.5 * m * ee * (1.0 - 0.25 * ee) + da * da - dg * dg;
-            precise float wj = node_weight(pc.k1, ee, m, q) * sw[pc.ent0 + e + j];
+            precise float wj = node_weight(pc.k1, ee, m, q) * sw(pc.ent0 + e + j);
             wt[j] = wj;
             fl[j] = vec3(v0, v1, v2);
         }
         for (uint j = 0u; j < 8u; j++)
             acc += wt[j] * fl[j];
     }
-    precise float inv = geom[pc.inv0 + t];
+    precise float inv = geom(pc.inv0 + t);
     dst[o] = acc.x * inv;
     dst[o + 1u] = acc.y * inv;
     dst[o + 2u] = acc.z * inv;

@@ -1,4 +1,5 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Stage 0 of the fast filter on the GPU (docs/gpu.md): one pyramid level >= 1 per dispatch,
 // one invocation per node, the same arithmetic in the same order as src/filter/fast_pyramid.c
 // (flux_row + merge_row1 for level 1, merge_row for the others, then finish8), so the gather
@@ -7,7 +8,7 @@
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer Src { float src[]; };       // level 0, RGBA face-major
-layout(std430, binding = 2) readonly buffer Geom { float geom[]; };     // see gpu_layout.h
+#include "split.glsl" // geom(i): binding 2, split when large
 layout(std430, binding = 3) buffer Run { float run[]; };                // SoA, 13 fields of nu
 layout(std430, binding = 4) writeonly buffer Rec { uint rec[]; };       // 8 words per node
 
@@ -40,9 +41,9 @@ void finish(uint g, float r[13])
 {
     uint nu = pc.nu;
     precise float y = r[PY];
-    precise float o[3] = float[3](geom[pc.geo + OX * nu + g], geom[pc.geo + (OX + 1u) * nu + g],
-                                  geom[pc.geo + (OX + 2u) * nu + g]);
-    precise float mo = geom[pc.geo + MO * nu + g];
+    precise float o[3] = float[3](geom(pc.geo + OX * nu + g), geom(pc.geo + (OX + 1u) * nu + g),
+                                  geom(pc.geo + (OX + 2u) * nu + g));
+    precise float mo = geom(pc.geo + MO * nu + g);
     bool lit = y > 0.0;
     precise float inv = lit ? 1.0 / y : 0.0;
     precise float v[3] = float[3](r[M1X] * inv, r[M1X + 1u] * inv, r[M1X + 2u] * inv);
@@ -133,7 +134,7 @@ void main()
             uint cy = 2u * y + (k >> 1), cx = 2u * x + (k & 1u);
             ci[k] = cy * w0 + cx;
             uint si = ((face * w0 + cy) * w0 + cx) * 4u;
-            precise float a = geom[pc.om0 + ci[k]], cr = src[si], cg = src[si + 1u], cb = src[si + 2u];
+            precise float a = geom(pc.om0 + ci[k]), cr = src[si], cg = src[si + 1u], cb = src[si + 2u];
             precise float fr = cr * a, fg = cg * a, fb = cb * a;
             precise float fy = (0.2126 * cr + 0.7152 * cg + 0.0722 * cb) * a;
             fl[k][0] = fr;
@@ -144,11 +145,11 @@ void main()
         for (int q = 0; q < 4; q++)
             r[q] = sum4(fl[0][q], fl[1][q], fl[2][q], fl[3][q]);
         for (uint q = 0u; q < 9u; q++) {
-            uint field = uint(geom[face * 9u + q]); // src9[face][q] (gpu_layout.h)
-            precise float sgn = geom[54u + face * 9u + q];
+            uint field = uint(geom(face * 9u + q)); // src9[face][q] (gpu_layout.h)
+            precise float sgn = geom(54u + face * 9u + q);
             uint u = pc.lev0 + field * nf;
-            precise float dd = dot4(fl[0][3], fl[1][3], fl[2][3], fl[3][3], geom[u + ci[0]], geom[u + ci[1]],
-                                    geom[u + ci[2]], geom[u + ci[3]]);
+            precise float dd = dot4(fl[0][3], fl[1][3], fl[2][3], fl[3][3], geom(u + ci[0]), geom(u + ci[1]),
+                                    geom(u + ci[2]), geom(u + ci[3]));
             precise float o = 0.0 + sgn * dd;
             r[4u + q] = o;
         }
@@ -165,7 +166,7 @@ void main()
         float dd[3][4];
         for (uint q = 0u; q < 3u; q++)
             for (uint k = 0u; k < 4u; k++)
-                dd[q][k] = geom[pc.geo + (DX + q) * nu + ch[k]];
+                dd[q][k] = geom(pc.geo + (DX + q) * nu + ch[k]);
         for (uint q = 0u; q < 3u; q++) {
             precise float s = r[M1X + q] + 1.0 * dot4(cv[PY][0], cv[PY][1], cv[PY][2], cv[PY][3], dd[q][0], dd[q][1],
                                                         dd[q][2], dd[q][3]);
