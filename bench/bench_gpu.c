@@ -4,7 +4,9 @@
  *   bench_gpu [SIZE ...]        default 64 128 256; source = output = the built-in sky at SIZE
  *   bench_gpu --runs N SIZE...  timed runs after a warm-up (default 5), the fastest kept
  *   bench_gpu --bytes SIZE...   device memory per buffer and the model's bytes (no device needed)
+ *   bench_gpu --check SIZE...   also the worst relative difference to the CPU's portable gather
  * On lavapipe (a CPU) the numbers say nothing about a GPU: docs/gpu.md labels them so. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,6 +29,35 @@ static int layout_of(int size, ss_gpu_layout *L, double *t0, double *t1)
     ss_fast_filter_destroy(f);
     return 1;
 }
+
+/* Worst |a - b| / (|b| + 1e-6 x the level's peak) over the chain (test_gpu's measure). */
+static double worst_vs_cpu(const ss_cubemap *src, const ss_cubemap *a)
+{
+    ss_fast_filter_desc d;
+    ss_fast_filter_desc_default(&d, a->size);
+    d.source_size = src->size;
+    d.portable = 1;
+    ss_fast_filter *f;
+    ss_cubemap b;
+    ss_error err;
+    if (ss_fast_filter_create(&d, &f, &err) != SS_OK || ss_cubemap_alloc(&b, a->size, 0, &err) != SS_OK)
+        return fprintf(stderr, "bench_gpu: %s\n", err.message), -1;
+    ss_fast_filter_run(f, src, &b, 0, NULL, &err);
+    double worst = 0;
+    for (int k = 0; k < b.levels; k++) {
+        size_t n = (size_t)24 * ss_level_size(b.size, k) * ss_level_size(b.size, k);
+        double peak = 0;
+        for (size_t i = 0; i < n; i++)
+            peak = fmax(peak, fabs(b.level[k][i]));
+        for (size_t i = 0; i < n; i++)
+            worst = fmax(worst, fabs(a->level[k][i] - b.level[k][i]) / (fabs(b.level[k][i]) + 1e-6 * peak));
+    }
+    ss_cubemap_free(&b);
+    ss_fast_filter_destroy(f);
+    return worst;
+}
+
+static int check;
 
 static int bench(int size, int runs)
 {
@@ -76,9 +107,11 @@ static int bench(int size, int runs)
         printf("  chain   %8.3f ms  %7.2f MB  %6.2f GB/s\n", best[0] + best[1], (b0 + b1) / 1e6,
                (b0 + b1) / ((best[0] + best[1]) * 1e6));
     }
+    ss_gpu_filter_destroy(f);
+    if (check)
+        printf("  worst relative difference to the CPU portable gather: %.3g\n", worst_vs_cpu(&src, &out));
     ss_cubemap_free(&out);
     ss_cubemap_free(&src);
-    ss_gpu_filter_destroy(f);
     return 0;
 }
 
@@ -111,6 +144,10 @@ int main(int argc, char **argv)
 {
     int runs = 5, any = 0, rc = 0, only_bytes = 0;
     for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--check") == 0) {
+            check = 1;
+            continue;
+        }
         if (strcmp(argv[i], "--bytes") == 0) {
             only_bytes = 1;
             continue;

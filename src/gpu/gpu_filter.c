@@ -132,6 +132,11 @@ static ss_status create_buffers(ss_gpu_filter *f, VkDeviceSize max_binding, ss_e
     ss_vk *vk = &f->vk;
     const ss_gpu_layout *L = &f->L;
     VkDeviceSize range = vk->props.limits.maxStorageBufferRange, staged = 0;
+    if (vk->props.limits.maxPerStageDescriptorStorageBuffers < SLOTS ||
+        vk->props.limits.maxDescriptorSetStorageBuffers < SLOTS)
+        return ss_error_set(err, SS_ERR_UNSUPPORTED, "vulkan: the device binds %u storage buffers per stage, the "
+                                                     "filter needs %d",
+                            vk->props.limits.maxPerStageDescriptorStorageBuffers, SLOTS);
     /* A split buffer's chunks: a power of two of bytes (so the shaders split an index with a
      * shift), within the range and max_binding_bytes, a multiple of the offset alignment. */
     VkDeviceSize limit = max_binding && max_binding < range ? max_binding : range;
