@@ -17,8 +17,9 @@
  *   (b) the engine's device: instance, physical_device, device and queue_family set (the
  *       engine's handles, cast to void *). ss_gpu_filter_record only records commands into the
  *       engine's command buffer: the first call also records the one-time copy of the tables
- *       from a host-visible staging buffer. Nothing is submitted and nothing waits; the engine
- *       submits and synchronises. Its buffers:
+ *       from a host-visible staging buffer (kept until destroy), so that command buffer must be
+ *       submitted before, or with, any later one. Nothing is submitted and nothing waits; the
+ *       engine submits and synchronises. The queue family must support compute. Its buffers:
  *         source  level 0 of the probe, RGBA32F, face-major (face, row, column; cubemap.h's
  *                 faces and orientation): 6 * source_size^2 * 16 bytes, usage STORAGE_BUFFER;
  *         output  every level of the chain, each RGBA32F face-major, level after level (the
