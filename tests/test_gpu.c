@@ -113,9 +113,11 @@ static void check_engine_path(const ss_cubemap *src, int size, const ss_cubemap 
     ss_vk_buffer sb = {0}, ob = {0};
     VkCommandPool pool = VK_NULL_HANDLE;
     CHECK(ss_gpu_filter_create(&gd, &d, &g, &err) == SS_OK);
-    if (g && ss_vk_buffer_create(&e, ss_gpu_filter_source_bytes(g), 1, &sb, &err) == SS_OK &&
-        ss_vk_buffer_create(&e, ss_gpu_filter_output_bytes(g), 1, &ob, &err) == SS_OK) {
-        memcpy(sb.map, src->level[0], ss_gpu_filter_source_bytes(g));
+    /* The engine's buffers hold the data at an offset on the third pass (a second descriptor set;
+     * 256 is a multiple of any minStorageBufferOffsetAlignment). */
+    const size_t at = 256;
+    if (g && ss_vk_buffer_create(&e, ss_gpu_filter_source_bytes(g) + at, 1, &sb, &err) == SS_OK &&
+        ss_vk_buffer_create(&e, ss_gpu_filter_output_bytes(g) + at, 1, &ob, &err) == SS_OK) {
         VkCommandPoolCreateInfo cpi = {.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
                                        .queueFamilyIndex = e.family};
         CHECK(e.d.vkCreateCommandPool(e.device, &cpi, NULL, &pool) == VK_SUCCESS);
@@ -124,12 +126,16 @@ static void check_engine_path(const ss_cubemap *src, int size, const ss_cubemap 
                                            .commandPool = pool, .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY,
                                            .commandBufferCount = 1};
         CHECK(e.d.vkAllocateCommandBuffers(e.device, &cai, &cb) == VK_SUCCESS);
-        /* Twice: the first records the tables' upload too. */
-        for (int pass = 0; pass < 2; pass++) {
+        /* Three times: the first records the tables' upload too, the third reads and writes at
+         * an offset. */
+        for (int pass = 0; pass < 3; pass++) {
+            size_t off = pass == 2 ? at : 0;
             VkCommandBufferBeginInfo bi = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-            memset(ob.map, 0, ss_gpu_filter_output_bytes(g));
+            memset(sb.map, 0, ss_gpu_filter_source_bytes(g) + at);
+            memcpy((char *)sb.map + off, src->level[0], ss_gpu_filter_source_bytes(g));
+            memset(ob.map, 0, ss_gpu_filter_output_bytes(g) + at);
             CHECK(e.d.vkBeginCommandBuffer(cb, &bi) == VK_SUCCESS);
-            CHECK(ss_gpu_filter_record(g, cb, (uint64_t)sb.buf, 0, (uint64_t)ob.buf, 0, &err) == SS_OK);
+            CHECK(ss_gpu_filter_record(g, cb, (uint64_t)sb.buf, off, (uint64_t)ob.buf, off, &err) == SS_OK);
             VkMemoryBarrier mb = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
                                   .dstAccessMask = VK_ACCESS_HOST_READ_BIT};
             e.d.vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb,
@@ -138,7 +144,7 @@ static void check_engine_path(const ss_cubemap *src, int size, const ss_cubemap 
             VkSubmitInfo si = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cb};
             CHECK(e.d.vkQueueSubmit(e.queue, 1, &si, VK_NULL_HANDLE) == VK_SUCCESS);
             CHECK(e.d.vkQueueWaitIdle(e.queue) == VK_SUCCESS);
-            CHECK_MSG(memcmp(ob.map, expect->data, ss_gpu_filter_output_bytes(g)) == 0,
+            CHECK_MSG(memcmp((char *)ob.map + off, expect->data, ss_gpu_filter_output_bytes(g)) == 0,
                       "engine command buffer (pass %d) differs from the library's queue", pass);
         }
         printf("engine command-buffer path: same bits as the library's queue\n");
