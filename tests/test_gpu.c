@@ -3,7 +3,7 @@
  * reference's properties through the GPU path (constant, single bright texel, rotation,
  * determinism), bit-identical repeated runs, and the engine's command-buffer path (mode b) gives
  * the bits of the library's own queue (mode a). Skips (77) without a Vulkan loader or device,
- * and under valgrind (the driver, lavapipe, is not valgrind-clean). */
+ * and under valgrind (memcheck would check Mesa's driver and JIT code, not ours). */
 #include "prefilter_checks.h"
 
 #include "splitsum/splitsum.h"
@@ -161,7 +161,7 @@ static void check_engine_path(const ss_cubemap *src, int size, const ss_cubemap 
 int main(void)
 {
     if (getenv("SS_VALGRIND")) {
-        printf("test_gpu: skipped under valgrind (the Vulkan driver is not valgrind-clean)\n");
+        printf("test_gpu: skipped under valgrind (it would check the Vulkan driver, not splitsum)\n");
         return 77;
     }
     ss_error err;

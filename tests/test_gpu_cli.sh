@@ -5,7 +5,7 @@
 # error names what is missing. Skips (77) where there is no Vulkan device, and under valgrind.
 set -u
 : "${SPLITSUM:?}" "${SS_TEST_TMP:?}"
-[ -n "${SS_VALGRIND:-}" ] && { echo "test_gpu_cli: skipped under valgrind (the Vulkan driver)"; exit 77; }
+[ -n "${SS_VALGRIND:-}" ] && { echo "test_gpu_cli: skipped under valgrind (it would check the Vulkan driver, not splitsum)"; exit 77; }
 dir="$SS_TEST_TMP/gpu_cli"
 rm -rf "$dir"; mkdir -p "$dir"
 fail=0
