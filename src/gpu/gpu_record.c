@@ -87,6 +87,10 @@ void ss_gpu_record(ss_gpu_filter *f, VkCommandBuffer cb, VkDescriptorSet set)
         t->vkCmdResetQueryPool(cb, f->queries, 0, (uint32_t)f->nqueries);
     stamp(f, cb, &q);
     t->vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, f->layout, 0, 1, &set, 0, NULL);
+    /* The previous run's stage 1 (an earlier command buffer of the engine, which may still be
+     * executing) reads the sums and records this stage 0 rewrites: write-after-read, so an
+     * execution dependency is enough. */
+    ss_gpu_barrier(f, cb, CS, 0, CS, 0);
     /* Stage 0: level p from level p - 1 (p = 1: from the probe), a barrier between levels. */
     t->vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, f->pipe[PIPE_PYRAMID]);
     for (int p = 1; p < L->plevels; p++) {
