@@ -3,9 +3,10 @@
 # otherwise it prints the apt-get line and fails, so nothing half-configured follows.
 set -euo pipefail
 # mesa-vulkan-drivers (lavapipe), libvulkan-dev, libvulkan-volk-dev: the Vulkan backend and its tests
-# (docs/gpu.md); CI has no GPU, lavapipe runs the shaders on the CPU.
+# (docs/gpu.md); CI has no GPU, lavapipe runs the shaders on the CPU. vulkan-validationlayers:
+# test_gpu_validation checks the library's Vulkan use and synchronisation.
 pkgs=(build-essential cmake pkg-config clang libclang-rt-dev libstb-dev libopenexr-dev libpng-dev libzstd-dev nodejs npm valgrind glslang-tools
-      mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev)
+      mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -119,6 +119,7 @@ static void check_engine_path(const ss_cubemap *src, int size, const ss_cubemap 
     if (g && ss_vk_buffer_create(&e, ss_gpu_filter_source_bytes(g) + at, 1, &sb, &err) == SS_OK &&
         ss_vk_buffer_create(&e, ss_gpu_filter_output_bytes(g) + at, 1, &ob, &err) == SS_OK) {
         VkCommandPoolCreateInfo cpi = {.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
+                                       .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
                                        .queueFamilyIndex = e.family};
         CHECK(e.d.vkCreateCommandPool(e.device, &cpi, NULL, &pool) == VK_SUCCESS);
         VkCommandBuffer cb;
