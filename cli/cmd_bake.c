@@ -11,6 +11,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "device.h"
 #include "splitsum/lookup.h"
 #include "signals.h"
 #include "splitsum/io.h"
@@ -36,6 +37,7 @@ static void bake_usage(FILE *out)
             "  --threads T         worker threads (default: all CPUs)\n"
             "  --no-cache          build the fast method's tables, not read from the cache\n"
             "                      (see 'splitsum prefilter --help')\n"
+            "  --device D          cpu (default) | vulkan: the GGX cube's device (docs/gpu.md)\n"
             "  --quiet             no progress output\n"
             "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup.h\n"
             "preview_ggx.png preview_source.png manifest.json.\n");
@@ -149,14 +151,15 @@ static void json_str(FILE *fp, const char *s)
 typedef struct cube_entry {
     const char *file, *lobe;
     char levels_json[2048];
+    char device[300]; /* where it was filtered (cli_prefilter_on) */
     int size, levels;
 } cube_entry;
 
-static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o, const char *dir, cube_entry *ce,
-                           ss_cubemap *keep, ss_error *err)
+static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o, int device, const char *dir,
+                           cube_entry *ce, ss_cubemap *keep, ss_error *err)
 {
     ss_cubemap out;
-    ss_status st = ss_prefilter(src, o, &out, err);
+    ss_status st = cli_prefilter_on(device, src, o, &out, ce->device, sizeof ce->device, err);
     if (st != SS_OK)
         return st;
     ce->lobe = ss_lobe_name(o->lobe);
@@ -253,7 +256,8 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
 int cmd_bake(int argc, char **argv)
 {
     const char *in = NULL, *dir = NULL, *v;
-    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0, no_cache = 0;
+    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0, no_cache = 0,
+        device = CLI_DEVICE_CPU;
     double rotate = 0.0;
     for (int i = 1; i < argc; i++) {
         int r;
@@ -282,6 +286,9 @@ int cmd_bake(int argc, char **argv)
                 return CLI_USAGE;
         } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
             if (r < 0 || !cli_float("--rotate", v, -36000.0, 36000.0, &rotate))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--device", &v)) != 0) {
+            if (r < 0 || (device = cli_parse_device("--device", v)) < 0)
                 return CLI_USAGE;
         } else if (cli_flag(argv, i, "--quiet")) {
             quiet = 1;
@@ -365,9 +372,11 @@ int cmd_bake(int argc, char **argv)
     po.cache_dir = no_cache ? NULL : cli_cache_dir(cache, sizeof cache);
     po.warning = cli_warning;
     if (st == SS_OK) {
-        progress_phase(&pg, 1, "ggx");
+        progress_phase(&pg, 1, device == CLI_DEVICE_VULKAN ? "ggx (vulkan)" : "ggx");
         po.size = size;
-        st = bake_cube(&src, &po, dir, &cubes[0], &ggx, &err);
+        st = bake_cube(&src, &po, device, dir, &cubes[0], &ggx, &err);
+        if (st == SS_OK && !quiet && device == CLI_DEVICE_VULKAN)
+            fprintf(stderr, "bake: ggx filtered on %s\n", cubes[0].device);
     }
     /* 3. Charlie: from the pyramid level at its own output size */
     if (st == SS_OK) {
@@ -376,7 +385,7 @@ int cmd_bake(int argc, char **argv)
         if (st == SS_OK) {
             po.lobe = SS_LOBE_CHARLIE;
             po.size = charlie_size < small.size ? charlie_size : small.size;
-            st = bake_cube(&small, &po, dir, &cubes[1], NULL, &err);
+            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[1], NULL, &err);
             ss_cubemap_free(&small);
         }
     }
@@ -388,7 +397,7 @@ int cmd_bake(int argc, char **argv)
             po.lobe = SS_LOBE_LAMBERT;
             po.size = lambert_size < small.size ? lambert_size : small.size;
             po.levels = 1;
-            st = bake_cube(&small, &po, dir, &cubes[2], NULL, &err);
+            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[2], NULL, &err);
             ss_cubemap_free(&small);
         }
     }

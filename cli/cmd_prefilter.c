@@ -7,6 +7,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "device.h"
 #include "signals.h"
 #include "splitsum/fastfilter.h"
 #include "splitsum/io.h"
@@ -43,6 +44,8 @@ static void usage(FILE *out)
           "  --pixel P           rgba16f | rgba32f | b10g11r11 | e5b9g9r9\n"
           "  --layout L          auto | equirect | faces | hcross | vcross | cube\n"
           "  --rotate DEG        rotate an equirect input about +Y\n"
+          "  --device D          cpu (default) | vulkan (the fast method as Vulkan compute, GGX karis;\n"
+          "                      docs/gpu.md)\n"
           "  --no-cache          build the fast method's tables instead of reading them from\n"
           "                      the cache folder ($SPLITSUM_CACHE_DIR, else\n"
           "                      $XDG_CACHE_HOME/splitsum or ~/.cache/splitsum; docs/fast.md)\n"
@@ -97,7 +100,7 @@ static int output_in(const char *dir, const char *in, const ss_save_options *so,
 
 /* One input to one output file. */
 static int prefilter_one(const char *in, const char *out, ss_prefilter_options *po, const ss_load_options *lo,
-                         ss_save_options *so, int quiet)
+                         ss_save_options *so, int device, int quiet)
 {
     ss_error err;
     ss_error_clear(&err);
@@ -108,7 +111,8 @@ static int prefilter_one(const char *in, const char *out, ss_prefilter_options *
         return cli_fail(&err);
     double t1 = seconds_now();
     int src_size = src.size;
-    ss_status st = ss_prefilter(&src, po, &res, &err);
+    char devname[300];
+    ss_status st = cli_prefilter_on(device, &src, po, &res, devname, sizeof devname, &err);
     ss_cubemap_free(&src);
     if (st != SS_OK)
         return cli_fail_or_interrupted(&err);
@@ -136,9 +140,9 @@ static int prefilter_one(const char *in, const char *out, ss_prefilter_options *
     }
     if (!quiet)
         printf("prefilter: %s -> %s: %d levels of %d (source face %d, %s), %s lobe, %s method; "
-               "load %.2f s, filter %.2f s\n",
+               "load %.2f s, filter %.2f s (%s)\n",
                in, out, res.levels, res.size, src_size, rep.format, ss_lobe_name(po->lobe),
-               ss_method_name(po->method), t1 - t0, t2 - t1);
+               ss_method_name(device == CLI_DEVICE_VULKAN ? SS_METHOD_FAST : po->method), t1 - t0, t2 - t1, devname);
     ss_cubemap_free(&res);
     return CLI_OK;
 }
@@ -163,7 +167,7 @@ int cmd_prefilter(int argc, char **argv)
     ss_save_options so;
     ss_save_options_default(&so);
     const char *ins[MAX_INPUTS], *out = NULL, *value = NULL;
-    int nin = 0, quiet = 0, no_cache = 0, r;
+    int nin = 0, quiet = 0, no_cache = 0, r, device = CLI_DEVICE_CPU;
     ss_error err;
     ss_error_clear(&err);
 
@@ -267,6 +271,9 @@ int cmd_prefilter(int argc, char **argv)
             quiet = 1;
         } else if (cli_flag(argv, i, "--no-cache")) {
             no_cache = 1;
+        } else if ((r = cli_opt(argc, argv, &i, "--device", &value)) != 0) {
+            if (r < 0 || (device = cli_parse_device("--device", value)) < 0)
+                return CLI_USAGE;
         } else if (a[0] == '-' && a[1] != '\0') {
             cli_error("prefilter: unknown option '%s' (see 'splitsum prefilter --help')", a);
             return CLI_USAGE;
@@ -311,7 +318,7 @@ int cmd_prefilter(int argc, char **argv)
             }
             dst = path;
         }
-        rc = prefilter_one(ins[k], dst, &po, &lo, &so, quiet);
+        rc = prefilter_one(ins[k], dst, &po, &lo, &so, device, quiet);
     }
     ss_fast_filter_destroy(ctx);
     return rc;

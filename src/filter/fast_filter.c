@@ -7,6 +7,7 @@
 
 #include "core/resample_area.h"
 #include "fast_context.h"
+#include "fast_filter_internal.h"
 #include "lobe.h"
 #include "splitsum/fastfilter.h"
 
@@ -415,3 +416,12 @@ ss_status ss_fast_filter_run(ss_fast_filter *f, const ss_cubemap *src, ss_cubema
     }
     return SS_OK;
 }
+
+/* fast_filter_internal.h: read-only views for the GPU backend. */
+int ss_fast_filter_levels(const ss_fast_filter *f) { return f->levels; }
+int ss_fast_filter_pyramid_levels(const ss_fast_filter *f) { return f->plevels; }
+int ss_fast_filter_source_shift(const ss_fast_filter *f) { return f->src_shift; }
+const ss_fast_filter_desc *ss_fast_filter_desc_of(const ss_fast_filter *f) { return &f->d; }
+const ss_fast_pyramid *ss_fast_filter_pyramid(const ss_fast_filter *f) { return &f->pyr; }
+const uint32_t *ss_fast_filter_perm(const ss_fast_filter *f) { return f->perm; }
+const ss_fast_level *ss_fast_filter_level(const ss_fast_filter *f, int l) { return &f->lv[l]; }
