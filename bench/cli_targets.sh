@@ -82,7 +82,7 @@ if [ -x "$BUILD/bench_fast_filter" ]; then
     echo
     echo "fast method set-up (in process, $THREADS threads):"
     sizes=$(echo $SETUP_SIZES | tr ' ' ',')
-    "$BUILD/bench_fast_filter" --map "$MAP" --sizes "$sizes" --threads "$THREADS" --method fast --reps 1 --budget 60 |
+    "$BUILD/bench_fast_filter" --map "$MAP" --sizes "$sizes" --threads "$THREADS" --method fast --mapping linear --levels full --reps 1 --budget 60 |
         grep -E '^\|'
 fi
 echo

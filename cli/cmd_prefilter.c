@@ -36,7 +36,7 @@ static void usage(FILE *out)
           "  --samples N|auto    samples per texel for brdf/env/mis (auto: per level)\n"
           "  --sequence S        sobol | hammersley | fibonacci\n"
           "  --decorrelation D   owen | none | cranley-patterson | xor | rotation | blue-noise |\n"
-          "                      frame-free\n"
+          "                      frame-free | r2\n"
           "  --frame F           duff | pixar-signed | none (frame-free)\n"
           "  --lod-bias B        filtered importance sampling lod bias\n"
           "  --threads T         worker threads (default: all CPUs)\n"

@@ -67,8 +67,11 @@ typedef enum ss_decorrelation {
     SS_DECORRELATE_CRANLEY_PATTERSON, /* per-texel toroidal shift */
     SS_DECORRELATE_XOR,         /* per-texel XOR scrambling of the bits */
     SS_DECORRELATE_ROTATION,    /* per-texel random rotation about n */
-    SS_DECORRELATE_BLUE_NOISE,  /* per-texel shift from a blue-noise tile (Heitz & Belcour 2019 style) */
-    SS_DECORRELATE_FRAME_FREE   /* frame-free sampling (no tangent basis), shared pattern */
+    SS_DECORRELATE_BLUE_NOISE,  /* per-texel shift from a void-and-cluster blue-noise tile (Ulichney
+                                   1993; the shift as in Heitz & Belcour 2019) */
+    SS_DECORRELATE_FRAME_FREE,  /* frame-free sampling (no tangent basis), shared pattern */
+    SS_DECORRELATE_R2           /* per-texel shift from Roberts' R2 lattice dither: the least
+                                   low-frequency noise measured (docs/prefilter.md) */
 } ss_decorrelation;
 
 typedef enum ss_frame {

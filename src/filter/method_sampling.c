@@ -38,7 +38,8 @@
  *
  * Decorrelation across texels (opt->decorrelation, sequence.h): per-texel Owen scrambling
  * (Burley 2020), none (one pattern for every texel: HDRP), Cranley-Patterson shift, XOR
- * scramble, random rotation about n, an R2 dither-mask shift (a blue-noise stand-in), or
+ * scramble, random rotation about n, a shift from a void-and-cluster blue-noise mask or from the R2
+ * lattice dither, or
  * frame-free sampling with the shared pattern. Frame-free sampling (opt->frame = NONE, or that
  * decorrelation) draws c uniform on the sphere in world coordinates, so no tangent basis exists;
  * c.n is uniform in [-1, 1] and the direction of c's tangential part is uniform and independent
@@ -247,7 +248,11 @@ static void seq_setup(const level_job *lj, int face, int x, int y, uint32_t salt
         *rot = 2.0 * M_PI * (ss_hash_combine(seed, 31u) * (1.0 / 4294967296.0));
         break;
     case SS_DECORRELATE_BLUE_NOISE:
-        ss_dither_shift(face, x, y, opt->seed ^ salt ^ (uint32_t)lj->level * 0x632be5abu, tx->shift);
+        ss_blue_noise_shift(lj->run->blue_noise, face, x, y, opt->seed ^ salt ^ (uint32_t)lj->level * 0x632be5abu,
+                            tx->shift);
+        break;
+    case SS_DECORRELATE_R2:
+        ss_r2_shift(face, x, y, opt->seed ^ salt ^ (uint32_t)lj->level * 0x632be5abu, tx->shift);
         break;
     case SS_DECORRELATE_NONE:
     case SS_DECORRELATE_FRAME_FREE:
@@ -392,7 +397,7 @@ ss_status ss_method_sampling(const ss_run *run, int level, ss_error *err)
     const ss_prefilter_options *opt = run->opt;
     if (opt->method != SS_METHOD_BRDF && opt->method != SS_METHOD_ENV && opt->method != SS_METHOD_MIS)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method %d is not a sampling method", (int)opt->method);
-    if ((unsigned)opt->sequence > SS_SEQUENCE_FIBONACCI || (unsigned)opt->decorrelation > SS_DECORRELATE_FRAME_FREE ||
+    if ((unsigned)opt->sequence > SS_SEQUENCE_FIBONACCI || (unsigned)opt->decorrelation > SS_DECORRELATE_R2 ||
         (unsigned)opt->frame > SS_FRAME_NONE)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: invalid sequence, decorrelation or frame");
     level_job lj;

@@ -4,6 +4,8 @@
 #ifndef SS_FILTER_METHODS_H
 #define SS_FILTER_METHODS_H
 
+#include <stdint.h>
+
 #include "splitsum/prefilter.h"
 
 typedef struct ss_run {
@@ -12,6 +14,8 @@ typedef struct ss_run {
     const ss_prefilter_options *opt;
     ss_cubemap *out;              /* output, out->levels levels */
     double roughness[SS_MAX_LEVELS];
+    const uint16_t *blue_noise;   /* --decorrelation blue-noise: the SS_BLUE_NOISE_SIZE^2 ranks
+                                     (blue_noise.h), made once per run */
 } ss_run;
 
 ss_status ss_method_convolve(const ss_run *run, int level, ss_error *err);

@@ -3,10 +3,12 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cancel.h"
 #include "methods.h"
+#include "blue_noise.h"
 #include "splitsum/fastfilter.h"
 
 void ss_prefilter_options_default(ss_prefilter_options *o)
@@ -285,6 +287,18 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
     ss_run run = {.src = &pyr, .opt = opt, .out = out};
     for (int k = 0; k < levels; k++)
         run.roughness[k] = ss_level_roughness(opt->mapping, k, levels);
+    uint16_t *blue = NULL;
+    if (!reference && opt->decorrelation == SS_DECORRELATE_BLUE_NOISE &&
+        (opt->method == SS_METHOD_BRDF || opt->method == SS_METHOD_ENV || opt->method == SS_METHOD_MIS)) {
+        blue = malloc((size_t)SS_BLUE_NOISE_SIZE * SS_BLUE_NOISE_SIZE * sizeof *blue);
+        if (!blue || !ss_blue_noise_ranks(SS_BLUE_NOISE_SIZE, blue)) {
+            free(blue);
+            ss_cubemap_free(&pyr);
+            ss_cubemap_free(out);
+            return ss_error_set(err, SS_ERR_NOMEM, "prefilter: cannot allocate the blue-noise mask");
+        }
+        run.blue_noise = blue;
+    }
 
     for (int k = 0; k < levels && st == SS_OK; k++) {
         if (ss_run_cancelled(&run)) {
@@ -305,6 +319,7 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
             opt->progress(opt->progress_user, (double)(k + 1) / levels);
     }
     ss_cubemap_free(&pyr);
+    free(blue);
     if (st != SS_OK)
         ss_cubemap_free(out);
     return st;
@@ -328,7 +343,7 @@ static const char *const weight_names[] = {"karis", "hdrp"};
 static const char *const method_names[] = {"default", "convolve", "brdf", "env", "mis", "reference", "fast"};
 static const char *const sequence_names[] = {"sobol", "hammersley", "fibonacci"};
 static const char *const decorrelation_names[] = {"owen", "none", "cranley-patterson", "xor",
-                                                  "rotation", "blue-noise", "frame-free"};
+                                                  "rotation", "blue-noise", "frame-free", "r2"};
 
 #define NAME_OF(table, v) ((unsigned)(v) < sizeof table / sizeof table[0] ? table[v] : "unknown")
 

@@ -1,5 +1,6 @@
 /* Low-discrepancy 2D point sets (Sobol, Hammersley, golden-ratio Fibonacci) and the
  * per-texel scrambles that decorrelate them. */
+#include "blue_noise.h"
 #include "sequence.h"
 
 uint32_t ss_hash32(uint32_t x)
@@ -107,10 +108,24 @@ uint32_t ss_texel_seed(int face, int x, int y, int level, uint32_t seed)
     return ss_hash_combine(h, (uint32_t)level);
 }
 
-void ss_dither_shift(int face, int x, int y, uint32_t seed, uint32_t out[2])
+void ss_blue_noise_shift(const uint16_t *ranks, int face, int x, int y, uint32_t seed, uint32_t out[2])
 {
-    /* Roberts (2018) R2: alpha = (1/g, 1/g^2) with g the plastic number; in fixed point the
-     * products wrap modulo 2^32, which is the fractional part. */
+    const int n = SS_BLUE_NOISE_SIZE;
+    uint32_t off = ss_hash_combine(seed, (uint32_t)face + 0x51ed27u);
+    int ox = (int)(off % (uint32_t)n), oy = (int)((off >> 8) % (uint32_t)n);
+    /* The first coordinate is the rank (+ 1/2, of n^2), the second the rank times the golden
+     * ratio: each texel's 2D shift is a point of a Fibonacci lattice, and neighbours, whose
+     * ranks differ by much, get points far apart in both. */
+    uint32_t r = ranks[((y + oy) % n) * n + (x + ox) % n];
+    uint64_t r2 = (uint64_t)r * 2 + 1;
+    out[0] = (uint32_t)((r2 << 32) / (2ull * (uint64_t)n * n));
+    out[1] = r * 2654435769u + 0x9e3779b9u;
+}
+
+void ss_r2_shift(int face, int x, int y, uint32_t seed, uint32_t out[2])
+{
+    /* alpha = (1/g, 1/g^2), g the plastic number; in fixed point the products wrap modulo 2^32,
+     * which is the fractional part. */
     const uint32_t a1 = 3242174889u, a2 = 2447445414u; /* 0.7548776662, 0.5698402910 * 2^32 */
     uint32_t off = ss_hash_combine(seed, (uint32_t)face + 0x51ed27u);
     out[0] = (uint32_t)x * a1 + (uint32_t)y * a2 + off;

@@ -54,11 +54,16 @@ void ss_seq_point(ss_sequence kind, uint32_t i, uint32_t n, const ss_seq_texel *
 /* A per-texel seed: hash of (face, x, y, level, seed). */
 uint32_t ss_texel_seed(int face, int x, int y, int level, uint32_t seed);
 
-/* A deterministic per-texel shift in [0, 1)^2 whose neighbouring values differ as much as
- * possible: Roberts' R2 low-discrepancy dither mask evaluated at texel (x, y), one mask per
- * coordinate (offset by the golden ratio). It is a stand-in for a true blue-noise tile (no
- * void-and-cluster optimisation is run): its spectrum lacks low frequencies like blue noise,
- * but it is a lattice, not a random optimised pattern. */
-void ss_dither_shift(int face, int x, int y, uint32_t seed, uint32_t out[2]);
+/* A per-texel shift in [0, 1)^2 (32-bit fixed point) from a blue-noise mask (blue_noise.h:
+ * ranks of a SS_BLUE_NOISE_SIZE^2 tile, read at a toroidal offset per face and level, from the
+ * seed): the rank and the rank times the golden ratio, so neighbouring texels, whose ranks
+ * differ by much, get shifts far apart in both coordinates. */
+void ss_blue_noise_shift(const uint16_t *ranks, int face, int x, int y, uint32_t seed, uint32_t out[2]);
+
+/* The same from Roberts' R2 dither mask (Roberts 2018: the plastic-number lattice, one per
+ * coordinate, offset by the golden ratio): a lattice, not an optimised pattern, whose
+ * neighbouring 2D shifts are spread jointly; it measured less low-frequency noise than the
+ * void-and-cluster tile (docs/prefilter.md). */
+void ss_r2_shift(int face, int x, int y, uint32_t seed, uint32_t out[2]);
 
 #endif
