@@ -34,6 +34,8 @@ static void usage(FILE *out)
           "                      a source that is not the output face x 2^k is resampled up\n"
           "                      to the next one by exact area; see docs/fast.md)\n"
           "  --samples N|auto    samples per texel for brdf/env/mis (auto: per level)\n"
+          "  --target-error E    brdf/env/mis: per level, the samples for an expected noise\n"
+          "                      rel_l1 <= E (two pilot runs measure it; overrides --samples)\n"
           "  --sequence S        sobol | hammersley | fibonacci\n"
           "  --decorrelation D   owen | none | cranley-patterson | xor | rotation | blue-noise |\n"
           "                      frame-free | r2\n"
@@ -219,6 +221,9 @@ int cmd_prefilter(int argc, char **argv)
             if (v < 0)
                 return CLI_USAGE;
             po.method = (ss_method)v;
+        } else if ((r = cli_opt(argc, argv, &i, "--target-error", &value)) != 0) {
+            if (r < 0 || !cli_float("--target-error", value, 1e-6, 1.0, &po.target_error))
+                return CLI_USAGE;
         } else if ((r = cli_opt(argc, argv, &i, "--samples", &value)) != 0) {
             if (r < 0)
                 return CLI_USAGE;
@@ -283,6 +288,10 @@ int cmd_prefilter(int argc, char **argv)
             cli_error("prefilter: more than %d inputs", MAX_INPUTS);
             return CLI_USAGE;
         }
+    }
+    if (po.target_error > 0 && po.method != SS_METHOD_BRDF && po.method != SS_METHOD_ENV && po.method != SS_METHOD_MIS) {
+        cli_error("prefilter: --target-error applies to the sampling methods (--method brdf, env or mis)");
+        return CLI_USAGE;
     }
     if (!nin || !out) {
         cli_error("prefilter: %s", !nin ? "no input given" : "no output given (-o OUT)");

@@ -8,6 +8,8 @@
 #include "filter/frame.h"
 #include "filter/lobe_sample.h"
 #include "filter/sequence.h"
+#include "splitsum/io.h"
+#include "splitsum/metrics.h"
 #include "splitsum/prefilter.h"
 #include "testutil.h"
 
@@ -367,8 +369,44 @@ static void test_accuracy_and_threads(void)
     ss_cubemap_free(&src);
 }
 
+/* --target-error: a smaller target buys more samples and a smaller error (built-in sky, MIS,
+ * against the exact reference). */
+static void test_target_error(void)
+{
+    ss_error err;
+    ss_cubemap src, ref, a, b;
+    int size = getenv("SS_SANITIZED") || getenv("SS_VALGRIND") ? 16 : 32;
+    if (ss_builtin_sky(size, &src, &err) != SS_OK) {
+        CHECK(0);
+        return;
+    }
+    ss_prefilter_options o;
+    ss_prefilter_options_default(&o);
+    o.threads = 2;
+    o.levels = 4;
+    CHECK(ss_reference(&src, &o, &ref, &err) == SS_OK);
+    o.method = SS_METHOD_MIS;
+    o.target_error = 0.1;
+    CHECK(ss_prefilter(&src, &o, &a, &err) == SS_OK);
+    o.target_error = 0.02;
+    CHECK(ss_prefilter(&src, &o, &b, &err) == SS_OK);
+    double ea = 0, eb = 0;
+    for (int k = 1; k < 4; k++) {
+        ss_level_metrics ma, mb;
+        CHECK(ss_compare_level(&a, &ref, k, &ma, &err) == SS_OK && ss_compare_level(&b, &ref, k, &mb, &err) == SS_OK);
+        ea += ma.rel_l1 / 3, eb += mb.rel_l1 / 3;
+    }
+    printf("target error 0.1: mean rel_l1 %.4f; 0.02: %.4f\n", ea, eb);
+    CHECK_MSG(eb < 0.6 * ea && eb < 0.1, "target 0.02 gave %g, target 0.1 %g", eb, ea);
+    ss_cubemap_free(&a);
+    ss_cubemap_free(&b);
+    ss_cubemap_free(&ref);
+    ss_cubemap_free(&src);
+}
+
 int main(void)
 {
+    test_target_error();
     test_sequences();
     test_frames();
     test_lobes();

@@ -90,6 +90,9 @@ typedef struct ss_prefilter_options {
     int size;             /* output face size; 0: the source face size */
     int levels;           /* 0: down to 1x1 (the hdrp mapping defaults to 7) */
     int samples;          /* samples per texel for sampling methods; 0: per-level automatic */
+    double target_error;  /* sampling methods, > 0: per level, the samples for an expected noise
+                             rel_l1 of at most this (method_sampling.c: two pilot runs measure the
+                             level's noise, which falls as N^-1/2); overrides samples */
     int level_samples[SS_MAX_LEVELS]; /* explicit per-level counts (0 = unset), e.g. HDRP's */
     ss_sequence sequence;
     ss_decorrelation decorrelation;

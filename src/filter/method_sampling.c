@@ -392,7 +392,74 @@ static int replaced_count(const level_job *lj, int n)
     return 64 * n + 64;
 }
 
+static ss_status sampling_level(const ss_run *run, int level, ss_error *err);
+
+/* Luminance rel_l1 between level `level` of a and b, by solid angle: sum |Ya - Yb| / sum Yb. */
+static double level_rel_l1(const ss_cubemap *a, const ss_cubemap *b, int level)
+{
+    int w = ss_level_size(a->size, level);
+    double num = 0, den = 0;
+    for (int f = 0; f < 6; f++)
+        for (int y = 0; y < w; y++)
+            for (int x = 0; x < w; x++) {
+                const float *p = ss_cubemap_texel(a, level, f, x, y), *q = ss_cubemap_texel(b, level, f, x, y);
+                double om = ss_texel_solid_angle(x, y, w);
+                double ya = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2], yb = 0.2126 * q[0] + 0.7152 * q[1] + 0.0722 * q[2];
+                num += om * fabs(ya - yb), den += om * fabs(yb);
+            }
+    return den > 0 ? num / den : 0.0;
+}
+
+/* --target-error: the noise of a sampling estimator falls as N^-1/2 (measured: see
+ * auto_samples), so two pilot runs of PILOT samples with different seeds measure it for this
+ * map and level: E|a - b| = sqrt(2) E|a - mean| for independent noise, and the level gets
+ * N = PILOT (noise / target)^2 samples (at least PILOT, at most 2^20). The bias of the estimator
+ * (FIS) is not seen by the pilots; the measured rel_l1 against the exact LD is in
+ * docs/prefilter.md. */
+#define PILOT 16
+static ss_status sampling_target(const ss_run *run, int level, ss_error *err)
+{
+    ss_prefilter_options o = *run->opt;
+    o.target_error = 0;
+    o.progress = NULL;
+    ss_cubemap pa, pb;
+    ss_status st = ss_cubemap_alloc(&pa, run->out->size, run->out->levels, err);
+    if (st != SS_OK)
+        return st;
+    if ((st = ss_cubemap_alloc(&pb, run->out->size, run->out->levels, err)) != SS_OK) {
+        ss_cubemap_free(&pa);
+        return st;
+    }
+    ss_run r = *run;
+    r.opt = &o;
+    o.level_samples[level] = PILOT;
+    o.seed = ss_hash_combine(run->opt->seed, 0x7a11u);
+    r.out = &pa;
+    if ((st = sampling_level(&r, level, err)) == SS_OK) {
+        o.seed = ss_hash_combine(run->opt->seed, 0x7a12u);
+        r.out = &pb;
+        st = sampling_level(&r, level, err);
+    }
+    double noise = st == SS_OK ? level_rel_l1(&pa, &pb, level) / sqrt(2.0) : 0.0;
+    ss_cubemap_free(&pa);
+    ss_cubemap_free(&pb);
+    if (st != SS_OK)
+        return st;
+    double n = PILOT * (noise / run->opt->target_error) * (noise / run->opt->target_error);
+    o.level_samples[level] = n < PILOT ? PILOT : n > (1 << 20) ? (1 << 20) : (int)ceil(n);
+    o.seed = run->opt->seed;
+    r.out = run->out;
+    return sampling_level(&r, level, err);
+}
+
 ss_status ss_method_sampling(const ss_run *run, int level, ss_error *err)
+{
+    if (run->opt->target_error > 0)
+        return sampling_target(run, level, err);
+    return sampling_level(run, level, err);
+}
+
+static ss_status sampling_level(const ss_run *run, int level, ss_error *err)
 {
     const ss_prefilter_options *opt = run->opt;
     if (opt->method != SS_METHOD_BRDF && opt->method != SS_METHOD_ENV && opt->method != SS_METHOD_MIS)
