@@ -22,8 +22,9 @@ static void usage(FILE *out)
           "                      extension, EXT the --format's, ktx2 by default; one set-up)\n"
           "  -o, --output OUT    .ktx2 (default), .dds, .exr or .hdr (one file per level and face)\n"
           "  --preset NAME       default | hdrp (applied first, whatever its position)\n"
-          "  --size N            output face size (default: the source's; the source is always\n"
-          "                      integrated at its own detail)\n"
+          "  --size N            output face size (default: a cube's own; an equirect of width W:\n"
+          "                      the power of two nearest W/4). The source is always integrated\n"
+          "                      at its own detail (an equirect on a cube of about W/2)\n"
           "  --lobe L            ggx | charlie | lambert\n"
           "  --mapping M         linear | hdrp | filament | ue4 (roughness per level)\n"
           "  --levels K          number of levels (default: down to 1x1; hdrp: 7)\n"
@@ -101,9 +102,10 @@ static int output_in(const char *dir, const char *in, const ss_save_options *so,
 }
 
 /* One input to one output file. */
-static int prefilter_one(const char *in, const char *out, ss_prefilter_options *po, const ss_load_options *lo,
+static int prefilter_one(const char *in, const char *out, const ss_prefilter_options *opt, const ss_load_options *lo,
                          ss_save_options *so, int device, int quiet)
 {
+    ss_prefilter_options o = *opt, *po = &o;
     ss_error err;
     ss_error_clear(&err);
     double t0 = seconds_now();
@@ -113,6 +115,9 @@ static int prefilter_one(const char *in, const char *out, ss_prefilter_options *
         return cli_fail(&err);
     double t1 = seconds_now();
     int src_size = src.size;
+    /* An equirect's cube is at its detail (W/2); the output keeps the usual size (W/4). */
+    if (po->size <= 0 && rep.layout == SS_LAYOUT_EQUIRECT)
+        po->size = ss_equirect_face_size(rep.source_width, 0);
     char devname[300];
     ss_status st = cli_prefilter_on(device, &src, po, &res, devname, sizeof devname, &err);
     ss_cubemap_free(&src);
@@ -165,6 +170,7 @@ int cmd_prefilter(int argc, char **argv)
     ss_prefilter_options_default(&po);
     ss_load_options lo;
     ss_load_options_default(&lo);
+    lo.face_size = SS_FACE_SIZE_DETAIL; /* an equirect is integrated at its own detail */
     cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);

@@ -21,9 +21,10 @@ static void reference_usage(FILE *out)
             "\n"
             "options:\n"
             "  -o, --output PATH   output cubemap (.ktx2 by default; .dds, .exr, .hdr also)\n"
-            "  --size N            output face size (default: the source face size)\n"
+            "  --size N            output face size (default: a cube's own; an equirect of width W:\n"
+            "                      the power of two nearest W/4)\n"
             "  --face-size N       face size the input is resampled to (default: its own detail,\n"
-            "                      an equirect of width W gives the power of two nearest W/4)\n"
+            "                      an equirect of width W the smallest power of two >= W/pi: W/2)\n"
             "  --lobe L            ggx (default) | charlie | lambert\n"
             "  --mapping M         linear (default) | hdrp | filament | ue4\n"
             "  --levels K          number of levels (default: down to 1x1; hdrp: 7)\n"
@@ -70,6 +71,7 @@ int cmd_reference(int argc, char **argv)
     int quiet = 0, r;
     ss_load_options lo;
     ss_load_options_default(&lo);
+    lo.face_size = SS_FACE_SIZE_DETAIL; /* an equirect is integrated at its own detail */
     cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);
@@ -174,6 +176,8 @@ int cmd_reference(int argc, char **argv)
         ss_cubemap_free(&src);
         return CLI_USAGE;
     }
+    if (opt.size <= 0 && rep.layout == SS_LAYOUT_EQUIRECT)
+        opt.size = ss_equirect_face_size(rep.source_width, 0);
     int size = opt.size > 0 ? opt.size : src.size;
     progress_state ps = {ss_prefilter_level_count(&opt, size), {0, 0}};
     clock_gettime(CLOCK_MONOTONIC, &ps.start);

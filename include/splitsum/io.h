@@ -49,7 +49,8 @@ typedef struct ss_limits {
 typedef struct ss_load_options {
     ss_layout layout;  /* SS_LAYOUT_AUTO by default */
     int face_size;     /* 0: keep a cube's face size; an equirect of width W becomes the power of
-                          two nearest W / 4 */
+                          two nearest W / 4. SS_FACE_SIZE_DETAIL: a cube keeps its size, an
+                          equirect gets its detail face (ss_equirect_face_size) */
     double rotate_deg; /* equirect rotation about +Y */
     int all_levels;    /* KTX2 / DDS: load every stored level (else level 0 and rebuild mips) */
     ss_limits limits;
@@ -64,6 +65,16 @@ typedef struct ss_load_report {
 } ss_load_report;
 
 void ss_load_options_default(ss_load_options *opt);
+
+/* ss_load_options.face_size for integrating an equirect at its own detail: the face of the
+ * smallest power of two whose face-centre texels (2 / F radians) are no wider than the map's
+ * pixels (2 pi / W), F = 2^ceil(log2(W / pi)): W/2 for a power-of-two W. A cube whose texels are
+ * 27 % wider than the pixels (W/4) loses detail that the narrow lobes see (docs/prefilter.md). */
+#define SS_FACE_SIZE_DETAIL (-1)
+
+/* An equirect of width W: its detail face size (detail = 1, above), or the power of two nearest
+ * W / 4 (detail = 0: the default cube and output size). */
+int ss_equirect_face_size(int width, int detail);
 
 /* The input name of the built-in sky (ss_builtin_sky), accepted wherever a path is, and its
  * face size when none is asked for. */

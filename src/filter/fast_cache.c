@@ -339,27 +339,70 @@ ss_status ss_fast_filter_load(const ss_fast_filter_desc *d, const char *path, ss
     return SS_OK;
 }
 
-/* Removes the caches of the same parameters written by other builds ("NAME-KEY.sstables" with
- * another KEY), which no build will read again. */
-static void prune_siblings(const char *dir, const char *name)
+/* The folder's tables, at most this many bytes: past it the least recently used files (by
+ * modification time, which a read does not change, so: the oldest written) are removed. A 256
+ * context from a 512 source is 134 MB, a 1024 one 1.2 GB. */
+#define CACHE_MAX_BYTES ((long long)2 << 30)
+
+typedef struct cached_file {
+    char name[256];
+    long long bytes;
+    long long mtime;
+} cached_file;
+
+static int older(const void *a, const void *b)
+{
+    const cached_file *x = a, *y = b;
+    return x->mtime < y->mtime ? -1 : x->mtime > y->mtime ? 1 : strcmp(x->name, y->name);
+}
+
+/* After `name` was written to dir: removes the same parameters' files of other builds
+ * ("NAME-KEY.sstables" with another KEY), which no build will read again, then the oldest files
+ * while the folder holds more than CACHE_MAX_BYTES (never `name` itself). */
+static void prune(const char *dir, const char *name)
 {
     const char *dash = strrchr(name, '-');
-    if (!dash)
-        return;
-    size_t stem = (size_t)(dash - name) + 1;
+    size_t stem = dash ? (size_t)(dash - name) + 1 : 0;
     DIR *dp = opendir(dir);
     if (!dp)
         return;
+    cached_file *files = NULL;
+    size_t n = 0, cap = 0;
+    long long total = 0;
+    char path[4096];
     for (struct dirent *e; (e = readdir(dp)) != NULL;) {
         size_t len = strlen(e->d_name);
-        if (len > stem && strncmp(e->d_name, name, stem) == 0 && strcmp(e->d_name, name) != 0 &&
-            strcmp(e->d_name + len - 9, ".sstables") == 0 && !strchr(e->d_name + stem, '-')) {
-            char path[4096];
-            if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) < (int)sizeof path)
-                unlink(path);
+        if (len < 9 || len >= sizeof files->name || strcmp(e->d_name + len - 9, ".sstables") != 0 ||
+            snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >= (int)sizeof path)
+            continue;
+        if (stem && strncmp(e->d_name, name, stem) == 0 && strcmp(e->d_name, name) != 0 &&
+            !strchr(e->d_name + stem, '-')) {
+            unlink(path);
+            continue;
         }
+        struct stat sb;
+        if (stat(path, &sb) != 0 || !S_ISREG(sb.st_mode))
+            continue;
+        if (n == cap) {
+            cached_file *nf = realloc(files, (cap = cap ? 2 * cap : 16) * sizeof *files);
+            if (!nf)
+                break;
+            files = nf;
+        }
+        snprintf(files[n].name, sizeof files[n].name, "%s", e->d_name);
+        files[n].bytes = (long long)sb.st_size;
+        files[n].mtime = (long long)sb.st_mtime;
+        total += files[n++].bytes;
     }
     closedir(dp);
+    if (total > CACHE_MAX_BYTES && files) {
+        qsort(files, n, sizeof *files, older);
+        for (size_t i = 0; i < n && total > CACHE_MAX_BYTES; i++)
+            if (strcmp(files[i].name, name) != 0 &&
+                snprintf(path, sizeof path, "%s/%s", dir, files[i].name) < (int)sizeof path && unlink(path) == 0)
+                total -= files[i].bytes;
+    }
+    free(files);
 }
 
 /* mkdir -p */
@@ -414,7 +457,7 @@ ss_status ss_fast_filter_create_cached(const ss_fast_filter_desc *d, const char 
         if (warning)
             snprintf(warning, wn, "%s", se.message);
     } else {
-        prune_siblings(dir, name);
+        prune(dir, name);
     }
     return SS_OK;
 }

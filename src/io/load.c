@@ -40,6 +40,16 @@ void ss_sanitize(float *rgba, size_t texels, ss_load_report *rep)
     }
 }
 
+int ss_equirect_face_size(int width, int detail)
+{
+    if (!detail)
+        return ss_nearest_pow2((double)width / 4.0);
+    int f = 1;
+    while (f < (1 << 30) && f * M_PI < width)
+        f *= 2;
+    return f;
+}
+
 int ss_nearest_pow2(double x)
 {
     if (!(x > 1.0))
@@ -220,7 +230,7 @@ static ss_status image_to_cube(const char *path, const ss_image *img, const ss_l
         rep->layout = layout;
     ss_status st;
     if (layout == SS_LAYOUT_EQUIRECT) {
-        int fs = opt->face_size > 0 ? opt->face_size : ss_nearest_pow2((double)w / 4.0);
+        int fs = opt->face_size > 0 ? opt->face_size : ss_equirect_face_size((int)w, opt->face_size < 0);
         if ((st = ss_check_cube_limits(path, fs, 0, lim, err)) != SS_OK)
             return st;
         st = ss_equirect_to_cube(img, fs, opt->rotate_deg, out, err);
@@ -270,7 +280,7 @@ ss_status ss_load_environment(const char *path, const ss_load_options *opt, ss_c
     }
     if (!path || !*path)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "load: empty path");
-    if (opt->face_size < 0)
+    if (opt->face_size < 0 && opt->face_size != SS_FACE_SIZE_DETAIL)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: invalid face size %d", path, opt->face_size);
     ss_limits_resolve(&opt->limits, &lim);
     if (opt->face_size > lim.max_face_size)
