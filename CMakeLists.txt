@@ -38,23 +38,36 @@ endif()
 # The pipeline, one folder per stage: core -> io -> filter / lut / sh -> metrics.
 file(GLOB SS_LIB_SOURCES CONFIGURE_DEPENDS
   src/core/*.c src/io/*.c src/filter/*.c src/lut/*.c src/sh/*.c src/metrics/*.c src/render/*.c src/brdf/*.c src/lookup/*.c)
-add_library(splitsum ${SS_LIB_SOURCES})
+# The sources compile once (position-independent) into an object library; the static `splitsum`
+# (the CLI, tests, tools, find_package consumers) and the shared `splitsum_shared`
+# (libsplitsum.so, for ctypes / FFI callers such as python/splitsum) are both made from it.
+add_library(splitsum_obj OBJECT ${SS_LIB_SOURCES})
 # Its 8-lane sqrtf becomes one instruction only when sqrtf need not set errno (the library never
 # reads errno); its 8-lane helpers are static inline, so the AVX-argument ABI note does not apply.
 set_source_files_properties(src/filter/fast_pyramid.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
-target_include_directories(splitsum
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${STB_INCLUDE_DIR} ${OPENEXRCORE_INCLUDE_DIRS})
-target_compile_options(splitsum PRIVATE ${SS_WARNINGS})
-target_link_libraries(splitsum PRIVATE ${STB_LIBRARY} ${OPENEXRCORE_LIBRARY} Threads::Threads)
-# libpng: 16-bit PNG output (stb_image_write only writes 8 bits).
-target_include_directories(splitsum PRIVATE ${PNG_INCLUDE_DIRS})
-target_link_libraries(splitsum PRIVATE ${PNG_LIBRARIES})
-target_compile_definitions(splitsum PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}")
-if(M_LIBRARY)
-  target_link_libraries(splitsum PUBLIC ${M_LIBRARY})
-endif()
-set_target_properties(splitsum PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
+target_include_directories(splitsum_obj
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${STB_INCLUDE_DIR} ${OPENEXRCORE_INCLUDE_DIRS} ${PNG_INCLUDE_DIRS})
+target_compile_options(splitsum_obj PRIVATE ${SS_WARNINGS})
+target_compile_definitions(splitsum_obj PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}")
+set_target_properties(splitsum_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# What both libraries link: stb, OpenEXRCore, libpng (16-bit PNG output; stb_image_write only
+# writes 8 bits), threads, libm.
+function(ss_library_links target)
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PRIVATE ${STB_LIBRARY} ${OPENEXRCORE_LIBRARY} ${PNG_LIBRARIES} Threads::Threads)
+  if(M_LIBRARY)
+    target_link_libraries(${target} PUBLIC ${M_LIBRARY})
+  endif()
+  set_target_properties(${target} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
+endfunction()
+add_library(splitsum STATIC $<TARGET_OBJECTS:splitsum_obj>)
+ss_library_links(splitsum)
+add_library(splitsum_shared SHARED $<TARGET_OBJECTS:splitsum_obj>)
+ss_library_links(splitsum_shared)
+set_target_properties(splitsum_shared PROPERTIES OUTPUT_NAME splitsum)
 
 file(GLOB SS_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 add_executable(splitsum_cli ${SS_CLI_SOURCES})
@@ -68,7 +81,7 @@ target_link_libraries(splitsum_cli PRIVATE splitsum Threads::Threads)
 install(DIRECTORY include/splitsum DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The shader code of the lookups, for engines to build into their own pipelines.
 install(DIRECTORY src/lookup/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/splitsum/shaders)
-install(TARGETS splitsum EXPORT splitsumTargets
+install(TARGETS splitsum splitsum_shared EXPORT splitsumTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS splitsum_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT splitsumTargets NAMESPACE splitsum:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splitsum)
@@ -127,8 +140,9 @@ ss_add_programs(tools)
 
 if(SPLITSUM_FUZZ)
   # libFuzzer targets (clang): the library gets coverage instrumentation and the sanitizers.
-  target_compile_options(splitsum PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_compile_options(splitsum_obj PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   target_link_options(splitsum INTERFACE -fsanitize=address,undefined)
+  target_link_options(splitsum_shared PRIVATE -fsanitize=address,undefined)
   file(GLOB SS_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/fuzz_*.c)
   foreach(src ${SS_FUZZ_SOURCES})
     get_filename_component(name ${src} NAME_WE)

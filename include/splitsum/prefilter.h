@@ -103,6 +103,10 @@ typedef struct ss_prefilter_options {
     volatile const int *cancel;  /* polled; nonzero stops the run with SS_ERR_INTERRUPTED */
     void (*progress)(void *user, double fraction); /* may be NULL; called from the calling thread */
     void *progress_user;
+    const double *roughness; /* NULL: each level's roughness from `mapping`; else `levels` (which
+                                must then be set) explicit perceptual roughness values in [0, 1],
+                                for an engine's own schedule (docs/engines.md). Not with the fast
+                                method, whose tables are built per mapping. */
 } ss_prefilter_options;
 
 /* The default configuration: GGX, linear mapping, karis weight, full chain, default method. */
@@ -115,12 +119,14 @@ ss_status ss_prefilter_preset(ss_prefilter_options *opt, const char *name, ss_er
 
 /* Perceptual roughness of level k of `levels` under a mapping. */
 double ss_level_roughness(ss_mapping mapping, int level, int levels);
+/* Level k's roughness under opt: opt->roughness[k] when set, else the mapping's. */
+double ss_prefilter_level_roughness(const ss_prefilter_options *opt, int level, int levels);
 
 /* The level count a run will produce for an output of face size `size`. */
 int ss_prefilter_level_count(const ss_prefilter_options *opt, int size);
 
 /* Writes the splitsum.levels JSON, e.g. {"lobe": "ggx", "mapping": "linear", "weight": "karis",
- * "roughness": [0.0, 0.1429, ...]}. Returns the length, or -1 when it does not fit. */
+ * "roughness": [0.0, 0.1429, ...]}; mapping "explicit" when opt->roughness is set. Returns the length, or -1 when it does not fit. */
 int ss_levels_json(const ss_prefilter_options *opt, int levels, char *buf, size_t n);
 
 /* Prefilters `src` (level 0 is used, at its own detail) into `out` (allocated here). */

@@ -89,6 +89,11 @@ double ss_level_roughness(ss_mapping m, int k, int n)
     return x;
 }
 
+double ss_prefilter_level_roughness(const ss_prefilter_options *o, int k, int levels)
+{
+    return o->roughness ? o->roughness[k] : ss_level_roughness(o->mapping, k, levels);
+}
+
 int ss_prefilter_level_count(const ss_prefilter_options *o, int size)
 {
     int full = ss_full_chain_levels(size);
@@ -102,12 +107,13 @@ int ss_levels_json(const ss_prefilter_options *o, int levels, char *buf, size_t 
 {
     size_t len = 0;
     int w = snprintf(buf, n, "{\"lobe\": \"%s\", \"mapping\": \"%s\", \"weight\": \"%s\", \"roughness\": [",
-                     ss_lobe_name(o->lobe), ss_mapping_name(o->mapping), ss_weight_name(o->weight));
+                     ss_lobe_name(o->lobe), o->roughness ? "explicit" : ss_mapping_name(o->mapping),
+                     ss_weight_name(o->weight));
     if (w < 0 || (size_t)w >= n)
         return -1;
     len = (size_t)w;
     for (int k = 0; k < levels; k++) {
-        w = snprintf(buf + len, n - len, "%s%.4f", k ? ", " : "", ss_level_roughness(o->mapping, k, levels));
+        w = snprintf(buf + len, n - len, "%s%.4f", k ? ", " : "", ss_prefilter_level_roughness(o, k, levels));
         if (w < 0 || (size_t)w >= n - len)
             return -1;
         len += (size_t)w;
@@ -155,8 +161,8 @@ static void copy_unfiltered(const ss_cubemap *src, ss_cubemap *out, int level)
  * tables grow 4.5x per doubling: 512 takes ~45 M weights). Elsewhere: convolve. */
 static int fast_applies(const ss_cubemap *src, const ss_prefilter_options *opt, int size)
 {
-    if (opt->lobe != SS_LOBE_GGX || opt->weight != SS_WEIGHT_KARIS || opt->pyramid != SS_PYRAMID_SOLID_ANGLE ||
-        size > 256)
+    if (opt->roughness || opt->lobe != SS_LOBE_GGX || opt->weight != SS_WEIGHT_KARIS ||
+        opt->pyramid != SS_PYRAMID_SOLID_ANGLE || size > 256)
         return 0;
     int s = size;
     while (s < src->size)
@@ -214,6 +220,17 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
         opt->mapping > SS_MAPPING_UE4)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: invalid lobe or mapping");
     int levels = ss_prefilter_level_count(opt, size);
+    if (opt->roughness) {
+        if (opt->levels <= 0 || levels != opt->levels)
+            return ss_error_set(err, SS_ERR_INVALID_ARG,
+                                "prefilter: explicit roughness needs levels set (at most %d for size %d)",
+                                ss_full_chain_levels(size), size);
+        if (!reference && opt->method == SS_METHOD_FAST)
+            return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: the fast method takes a mapping, not explicit roughness");
+        for (int k = 0; k < levels; k++)
+            if (!(opt->roughness[k] >= 0.0 && opt->roughness[k] <= 1.0))
+                return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: roughness of level %d is not in [0, 1]", k);
+    }
     if (!reference && (opt->method == SS_METHOD_FAST || (opt->method == SS_METHOD_DEFAULT && fast_applies(src, opt, size))))
         return run_fast(src, opt, size, levels, out, err);
 
@@ -234,7 +251,7 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
     }
     ss_run run = {.src = &pyr, .opt = opt, .out = out};
     for (int k = 0; k < levels; k++)
-        run.roughness[k] = ss_level_roughness(opt->mapping, k, levels);
+        run.roughness[k] = ss_prefilter_level_roughness(opt, k, levels);
 
     for (int k = 0; k < levels && st == SS_OK; k++) {
         if (ss_run_cancelled(&run)) {
