@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "args.h"
+#include "bake_targets.h"
 #include "commands.h"
 #include "splitsum/lookup.h"
 #include "signals.h"
@@ -18,6 +19,7 @@
 #include "splitsum/prefilter.h"
 #include "splitsum/sh.h"
 
+/* The generic set's phases; each engine target adds one. */
 #define BAKE_PHASES 8
 
 static void bake_usage(FILE *out)
@@ -34,6 +36,8 @@ static void bake_usage(FILE *out)
             "  --lut-size N        DFG table size (default 128)\n"
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
+            "  --target LIST       generic (default) | filament | babylon | khronos, a comma list or\n"
+            "                      repeated; engine sets go to DIR/<target>/ (docs/engines.md)\n"
             "  --quiet             no progress output\n"
             "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup.h\n"
             "preview_ggx.png preview_source.png manifest.json.\n");
@@ -45,7 +49,7 @@ static const char *const lookup_files[2] = {"lookup.ktx2", "lookup2.ktx2"};
 /* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
 
 typedef struct progress {
-    int quiet, tty, phase;
+    int quiet, tty, phase, phases;
     const char *name;
     struct timespec t0;
 } progress;
@@ -61,7 +65,7 @@ static void progress_draw(progress *p, double fraction)
 {
     if (p->quiet || !p->tty)
         return;
-    double total = ((double)p->phase + (fraction < 0 ? 0 : fraction > 1 ? 1 : fraction)) / BAKE_PHASES;
+    double total = ((double)p->phase + (fraction < 0 ? 0 : fraction > 1 ? 1 : fraction)) / p->phases;
     char bar[31];
     int fill = (int)(total * 30.0 + 0.5);
     for (int i = 0; i < 30; i++)
@@ -80,7 +84,7 @@ static void progress_phase(progress *p, int phase, const char *name)
     if (p->tty)
         progress_draw(p, 0.0);
     else
-        fprintf(stderr, "bake: [%d/%d] %s (%.1f s)\n", phase + 1, BAKE_PHASES, name, elapsed(p));
+        fprintf(stderr, "bake: [%d/%d] %s (%.1f s)\n", phase + 1, p->phases, name, elapsed(p));
 }
 
 static void progress_cb(void *user, double fraction)
@@ -88,12 +92,19 @@ static void progress_cb(void *user, double fraction)
     progress_draw(user, fraction);
 }
 
+/* An engine target's phase, numbered after those of the sets before it. */
+static void progress_target(void *user, const char *name)
+{
+    progress *p = user;
+    progress_phase(p, p->phase + 1, name);
+}
+
 static void progress_end(progress *p)
 {
     if (p->quiet)
         return;
     if (p->tty) {
-        p->phase = BAKE_PHASES;
+        p->phase = p->phases;
         p->name = "done";
         progress_draw(p, 0.0);
         fputc('\n', stderr);
@@ -253,6 +264,7 @@ int cmd_bake(int argc, char **argv)
     const char *in = NULL, *dir = NULL, *v;
     int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0;
     double rotate = 0.0;
+    unsigned targets = 0;
     for (int i = 1; i < argc; i++) {
         int r;
         if (cli_is_help(argv[i])) {
@@ -281,6 +293,9 @@ int cmd_bake(int argc, char **argv)
         } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
             if (r < 0 || !cli_float("--rotate", v, -36000.0, 36000.0, &rotate))
                 return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--target", &v)) != 0) {
+            if (r < 0 || !bake_parse_targets(v, &targets))
+                return CLI_USAGE;
         } else if (cli_flag(argv, i, "--quiet")) {
             quiet = 1;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
@@ -299,7 +314,10 @@ int cmd_bake(int argc, char **argv)
         bake_usage(stderr);
         return CLI_USAGE;
     }
-    progress pg = {.quiet = quiet, .tty = isatty(2)};
+    if (!targets)
+        targets = BAKE_TARGET_BIT(SS_ENGINE_GENERIC);
+    const int gen = (targets & BAKE_TARGET_BIT(SS_ENGINE_GENERIC)) != 0;
+    progress pg = {.quiet = quiet, .tty = isatty(2), .phases = (gen ? BAKE_PHASES : 1) + bake_target_phases(targets)};
     clock_gettime(CLOCK_MONOTONIC, &pg.t0);
     ss_error err;
     ss_error_clear(&err);
@@ -357,13 +375,13 @@ int cmd_bake(int argc, char **argv)
     po.cancel = cli_cancel_flag();
     po.progress = progress_cb;
     po.progress_user = &pg;
-    if (st == SS_OK) {
+    if (gen && st == SS_OK) {
         progress_phase(&pg, 1, "ggx");
         po.size = size;
         st = bake_cube(&src, &po, dir, &cubes[0], &ggx, &err);
     }
     /* 3. Charlie: from the pyramid level at its own output size */
-    if (st == SS_OK) {
+    if (gen && st == SS_OK) {
         progress_phase(&pg, 2, "charlie");
         st = ss_cubemap_from_level(&src, charlie_size, &small, &err);
         if (st == SS_OK) {
@@ -374,7 +392,7 @@ int cmd_bake(int argc, char **argv)
         }
     }
     /* 4. Lambert: one irradiance level from the pyramid level at twice its size */
-    if (st == SS_OK) {
+    if (gen && st == SS_OK) {
         progress_phase(&pg, 3, "lambert");
         st = ss_cubemap_from_level(&src, 2 * lambert_size, &small, &err);
         if (st == SS_OK) {
@@ -390,15 +408,17 @@ int cmd_bake(int argc, char **argv)
     if (st == SS_OK && cli_interrupted())
         st = ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", dir);
     if (st == SS_OK) {
-        progress_phase(&pg, 4, "sh");
+        if (gen)
+            progress_phase(&pg, 4, "sh");
         st = ss_sh_project(&src, 0, 3, threads, NULL, &sh, &err);
         if (st == SS_OK) {
             ss_sh_to_irradiance(&sh);
             shm.cutoff = ss_sh_auto_window(&sh);
             shm.source = in ? in : "built-in sky";
-            if (!join(path, sizeof path, dir, "sh.json"))
+            /* the engine targets take the coefficients; sh.json belongs to the generic set */
+            if (gen && !join(path, sizeof path, dir, "sh.json"))
                 st = ss_error_set(&err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
-            else
+            else if (gen)
                 st = ss_sh_save(path, &sh, &shm, SS_SH_JSON, &err);
         }
     }
@@ -410,7 +430,7 @@ int cmd_bake(int argc, char **argv)
     lo.threads = threads;
     if (st == SS_OK && cli_interrupted())
         st = ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", dir);
-    if (st == SS_OK) {
+    if (gen && st == SS_OK) {
         progress_phase(&pg, 5, "dfg");
         st = ss_lut_compute(&lo, &lut, &err);
         char json[1024];
@@ -431,7 +451,7 @@ int cmd_bake(int argc, char **argv)
         ss_image_free(&lut);
     }
     /* 6b. the fitted lookup tables (1 and 2 taps), as textures and as a C header */
-    for (int taps = 1; st == SS_OK && taps <= 2; taps++) {
+    for (int taps = 1; gen && st == SS_OK && taps <= 2; taps++) {
         ss_image lk = {0};
         char json[1024];
         st = ss_lookup_table_image(taps, &lk, &err);
@@ -448,10 +468,10 @@ int cmd_bake(int argc, char **argv)
             st = ss_save_image(path, &lk, &so, &err);
         ss_image_free(&lk);
     }
-    if (st == SS_OK && join(path, sizeof path, dir, "lookup.h"))
+    if (gen && st == SS_OK && join(path, sizeof path, dir, "lookup.h"))
         st = ss_lookup_write_header(path, "splitsum_lookup", &err);
     /* 7. previews */
-    if (st == SS_OK) {
+    if (gen && st == SS_OK) {
         progress_phase(&pg, 6, "previews");
         ss_preview_options pv;
         ss_preview_options_default(&pv);
@@ -462,12 +482,26 @@ int cmd_bake(int argc, char **argv)
         if (st == SS_OK && join(path, sizeof path, dir, "preview_source.png"))
             st = ss_save_preview(path, &src, &pv, &err);
     }
+    /* 7b. the engine targets, from the same source and SH */
+    if (st == SS_OK && (targets & ~BAKE_TARGET_BIT(SS_ENGINE_GENERIC))) {
+        bake_target_ctx tc = {.src = &src, .sh = &sh, .size = size, .charlie_size = charlie_size,
+                              .lambert_size = lambert_size, .lut_size = lut_size, .threads = threads,
+                              .phase = progress_target, .phase_user = &pg};
+        ss_prefilter_options_default(&tc.po);
+        tc.po.threads = threads;
+        tc.po.cancel = po.cancel;
+        tc.po.progress = progress_cb;
+        tc.po.progress_user = &pg;
+        if (gen)
+            pg.phase = 6;
+        st = bake_targets(&tc, targets, dir, &err);
+    }
     /* 8. manifest, with signals held so it is never half-written */
     cli_signals_block();
     if (st == SS_OK && cli_interrupted())
         st = ss_error_set(&err, SS_ERR_INTERRUPTED, "%s: interrupted", dir);
-    if (st == SS_OK) {
-        progress_phase(&pg, 7, "manifest");
+    if (gen && st == SS_OK) {
+        progress_phase(&pg, pg.phases - 1, "manifest");
         st = write_manifest(dir, in ? in : "built-in sky", src.size, cubes, 3, &lo, &shm, 3, &err);
     }
     cli_signals_unblock();

@@ -12,6 +12,7 @@
 #define SPLITSUM_VERSION_PATCH 0
 
 #include "splitsum/cubemap.h"
+#include "splitsum/engines.h"
 #include "splitsum/error.h"
 #include "splitsum/fastfilter.h"
 #include "splitsum/image.h"

@@ -30,6 +30,9 @@ ss_status ss_write_exr(const char *path, const ss_image *img, const ss_save_opti
 ss_status ss_write_hdr(const char *path, const ss_image *img, ss_error *err);
 ss_status ss_write_png16(const char *path, const ss_image *img, ss_error *err);
 ss_status ss_write_png8(const char *path, const unsigned char *rgba8, int width, int height, ss_error *err);
+/* An 8-bit RGBA PNG in memory (*out malloc'ed, freed by the caller); `name` names it in errors. */
+ss_status ss_encode_png8(const unsigned char *rgba8, int width, int height, const char *name, unsigned char **out,
+                         size_t *out_size, ss_error *err);
 /* preview.c's per-texel transform: linear * scale, tonemap operator, sRGB OETF, A = 255. */
 void ss_preview_shade_rgba8(const float *rgba, float scale, ss_tonemap op, unsigned char out[4]);
 

@@ -31,7 +31,33 @@ static void png_silent_warning(png_structp png, png_const_charp msg)
     (void)msg;
 }
 
-/* Writes `rows` (height pointers to packed rows) with the given colour type and depth. */
+/* Encodes `rows` (height pointers to packed rows) with the given colour type and depth onto fp;
+ * `name` names the output in messages. */
+static ss_status png_to_stream(FILE *fp, const char *name, int width, int height, int color_type, int depth,
+                               unsigned char **rows, ss_error *err)
+{
+    png_sink sink;
+    memset(&sink, 0, sizeof sink);
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, png_silent_error, png_silent_warning);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    if (!png || !info) {
+        png_destroy_write_struct(&png, &info);
+        return ss_error_set(err, SS_ERR_NOMEM, "%s: cannot create the PNG writer", name);
+    }
+    if (setjmp(sink.jmp)) {
+        png_destroy_write_struct(&png, &info);
+        return ss_error_set(err, SS_ERR_IO, "%s: PNG write failed: %s", name, sink.message);
+    }
+    png_init_io(png, fp);
+    png_set_IHDR(png, info, (png_uint_32)width, (png_uint_32)height, depth, color_type, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_write_info(png, info);
+    png_write_image(png, rows);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    return SS_OK;
+}
+
 static ss_status write_png_rows(const char *path, int width, int height, int color_type, int depth,
                                 unsigned char **rows, ss_error *err)
 {
@@ -39,39 +65,58 @@ static ss_status write_png_rows(const char *path, int width, int height, int col
     ss_status st = ss_atomic_open(&af, path, err);
     if (st != SS_OK)
         return st;
-    png_sink sink;
-    memset(&sink, 0, sizeof sink);
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, png_silent_error, png_silent_warning);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    if (!png || !info) {
-        png_destroy_write_struct(&png, &info);
+    st = png_to_stream(af.fp, path, width, height, color_type, depth, rows, err);
+    if (st != SS_OK) {
         ss_atomic_abort(&af);
-        return ss_error_set(err, SS_ERR_NOMEM, "%s: cannot create the PNG writer", path);
+        return st;
     }
-    if (setjmp(sink.jmp)) {
-        png_destroy_write_struct(&png, &info);
-        ss_atomic_abort(&af);
-        return ss_error_set(err, SS_ERR_IO, "%s: PNG write failed: %s", path, sink.message);
-    }
-    png_init_io(png, af.fp);
-    png_set_IHDR(png, info, (png_uint_32)width, (png_uint_32)height, depth, color_type, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    png_write_image(png, rows);
-    png_write_end(png, info);
-    png_destroy_write_struct(&png, &info);
     return ss_atomic_commit(&af, err);
+}
+
+/* Row pointers into a packed RGBA8 image (libpng only reads them). */
+static unsigned char **rgba8_rows(const unsigned char *rgba8, int width, int height)
+{
+    unsigned char **rows = malloc((size_t)height * sizeof *rows);
+    for (int y = 0; rows && y < height; y++)
+        rows[y] = (unsigned char *)rgba8 + (size_t)y * (size_t)width * 4;
+    return rows;
+}
+
+ss_status ss_encode_png8(const unsigned char *rgba8, int width, int height, const char *name, unsigned char **out,
+                         size_t *out_size, ss_error *err)
+{
+    *out = NULL;
+    *out_size = 0;
+    if (!rgba8 || width < 1 || height < 1 || width > (1 << 24) || height > (1 << 24))
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: invalid image to encode", name);
+    unsigned char **rows = rgba8_rows(rgba8, width, height);
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *fp = rows ? open_memstream(&buf, &n) : NULL;
+    if (!fp) {
+        free(rows);
+        return ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory", name);
+    }
+    ss_status st = png_to_stream(fp, name, width, height, PNG_COLOR_TYPE_RGBA, 8, rows, err);
+    free(rows);
+    if (fclose(fp) != 0 && st == SS_OK)
+        st = ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory", name);
+    if (st != SS_OK) {
+        free(buf);
+        return st;
+    }
+    *out = (unsigned char *)buf;
+    *out_size = n;
+    return SS_OK;
 }
 
 ss_status ss_write_png8(const char *path, const unsigned char *rgba8, int width, int height, ss_error *err)
 {
     if (!path || !rgba8 || width < 1 || height < 1 || width > (1 << 24) || height > (1 << 24))
         return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: invalid image to write", path ? path : "(null)");
-    unsigned char **rows = malloc((size_t)height * sizeof *rows);
+    unsigned char **rows = rgba8_rows(rgba8, width, height);
     if (!rows)
         return ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory", path);
-    for (int y = 0; y < height; y++)
-        rows[y] = (unsigned char *)rgba8 + (size_t)y * (size_t)width * 4; /* libpng only reads rows */
     ss_status st = write_png_rows(path, width, height, PNG_COLOR_TYPE_RGBA, 8, rows, err);
     free(rows);
     return st;
