@@ -7,7 +7,7 @@
  *   babylon   .env: magic, JSON manifest, RGBD PNG faces, the full chain; level k has
  *             alpha = 2^(k / 0.8) / size (Babylon's HDRFiltering, lodGenerationScale 0.8),
  *             r_k = sqrt(alpha) capped at 1, r_0 = 0; irradiance as Babylon's spherical
- *             polynomial (E(n) / pi as a quadratic form in n)
+ *             polynomial; faces in its left-handed frame, rows bottom to top (write_env.c)
  *   khronos   the glTF-IBL-Sampler's set for the Khronos sample viewer (ggx / charlie / lambertian
  *             KTX2, LUT PNGs), linear roughness over the stored levels; and glTF
  *             EXT_lights_image_based (RGBD PNG faces, levels down to 16 x 16, linear roughness,

@@ -19,7 +19,8 @@ import numpy as np
 
 from . import _native as N
 
-__all__ = ["SplitsumError", "load", "prefilter", "bake", "lut", "sh", "save_cubemap", "level_roughness"]
+__all__ = ["SplitsumError", "load", "prefilter", "bake", "lut", "sh", "save_cubemap", "level_roughness",
+           "engine_roughness", "save_filament_ktx", "save_babylon_env"]
 
 _lib = None
 
@@ -251,22 +252,70 @@ def bake(source, size=0, charlie_size=0, lambert_size=0, lut_size=128, threads=0
     return res
 
 
-def save_cubemap(path, levels, pixel="rgba16f"):
-    """Writes a level list (as prefilter returns) through ss_save_cubemap (KTX2 / DDS / EXR / HDR by
-    extension), atomically. pixel: "rgba16f" or "rgba32f"."""
+def engine_roughness(engine, size):
+    """The roughness per level an engine ("filament", "babylon", "khronos", "generic") expects
+    for a specular cube of face size `size` (splitsum/engines.h)."""
+    e = _parse("ss_parse_engine", engine, "engine")
+    n = _l().ss_engine_levels(e, int(size))
+    return [_l().ss_engine_roughness(e, k, n, int(size)) for k in range(n)]
+
+
+def _cube_of_levels(levels):
+    """An ss_cubemap holding a level list (as prefilter returns); free with ss_cubemap_free."""
     if isinstance(levels, np.ndarray):
         levels = [levels]
     n = levels[0].shape[1]
     cm, err = N.Cubemap(), N.Error()
     _check(_l().ss_cubemap_alloc(ctypes.byref(cm), n, len(levels), ctypes.byref(err)), err)
+    for k, a in enumerate(levels):
+        w = _l().ss_level_size(n, k)
+        if a.shape[:3] != (6, w, w):
+            _l().ss_cubemap_free(ctypes.byref(cm))
+            raise ValueError(f"level {k} has shape {a.shape}, expected (6, {w}, {w}, 3|4)")
+        dst = np.ctypeslib.as_array(cm.level[k], shape=(6, w, w, 4))
+        dst[..., :3] = a[..., :3]
+        dst[..., 3] = 1.0
+    return cm
+
+
+def _sh_struct(coeffs):
+    c = np.asarray(coeffs, dtype=np.float64)
+    if c.shape != (9, 3):
+        raise ValueError(f"SH coefficients are (9, 3), got {c.shape}")
+    s = N.SH()
+    s.bands = 3
+    for i in range(9):
+        for ch in range(3):
+            s.c[i][ch] = c[i, ch]
+    return s
+
+
+def _save_engine(fn, path, levels, sh_irradiance):
+    cm, err = _cube_of_levels(levels), N.Error()
     try:
-        for k, a in enumerate(levels):
-            w = _l().ss_level_size(n, k)
-            if a.shape[:3] != (6, w, w):
-                raise ValueError(f"level {k} has shape {a.shape}, expected (6, {w}, {w}, 3|4)")
-            dst = np.ctypeslib.as_array(cm.level[k], shape=(6, w, w, 4))
-            dst[..., :3] = a[..., :3]
-            dst[..., 3] = 1.0
+        s = None if sh_irradiance is None else ctypes.byref(_sh_struct(sh_irradiance))
+        _check(fn(str(path).encode(), ctypes.byref(cm), s, ctypes.byref(err)), err)
+    finally:
+        _l().ss_cubemap_free(ctypes.byref(cm))
+
+
+def save_filament_ktx(path, levels, sh_irradiance=None):
+    """Filament's KTX1 IBL (or skybox without SH) as `bake --target filament` writes it; the
+    levels should be filtered at engine_roughness("filament", size)."""
+    _save_engine(_l().ss_save_filament_ktx, path, levels, sh_irradiance)
+
+
+def save_babylon_env(path, levels, sh_irradiance):
+    """Babylon's .env as `bake --target babylon` writes it; levels: the full chain, filtered at
+    engine_roughness("babylon", size); sh_irradiance: (9, 3) irradiance as sh() returns."""
+    _save_engine(_l().ss_save_babylon_env, path, levels, sh_irradiance)
+
+
+def save_cubemap(path, levels, pixel="rgba16f"):
+    """Writes a level list (as prefilter returns) through ss_save_cubemap (KTX2 / DDS / EXR / HDR by
+    extension), atomically. pixel: "rgba16f" or "rgba32f"."""
+    cm, err = _cube_of_levels(levels), N.Error()
+    try:
         opt = N.SaveOptions()
         _l().ss_save_options_default(ctypes.byref(opt))
         opt.pixel = {"rgba16f": 0, "rgba32f": 1}[pixel]

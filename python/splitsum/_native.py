@@ -111,6 +111,11 @@ _PROTOTYPES = {
     "ss_parse_sh_window": (c_int, [c_char_p]),
     "ss_save_options_default": (None, [P(SaveOptions)]),
     "ss_save_cubemap": (c_int, [c_char_p, P(Cubemap), P(SaveOptions), P(Error)]),
+    "ss_parse_engine": (c_int, [c_char_p]),
+    "ss_engine_levels": (c_int, [c_int, c_int]),
+    "ss_engine_roughness": (c_double, [c_int, c_int, c_int, c_int]),
+    "ss_save_filament_ktx": (c_int, [c_char_p, P(Cubemap), P(SH), P(Error)]),
+    "ss_save_babylon_env": (c_int, [c_char_p, P(Cubemap), P(SH), P(Error)]),
 }
 
 

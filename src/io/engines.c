@@ -100,23 +100,30 @@ void ss_sh_filament(const ss_sh *sh, double out[9][3])
 
 void ss_sh_babylon_polynomial(const ss_sh *sh, double out[9][3])
 {
-    /* E(n) / pi as a quadratic form: the constant K00 E00 - K20 E20 rides on x^2 + y^2 + z^2 = 1
-     * (Babylon's SphericalPolynomial has no constant term). Order x y z xx yy zz yz zx xy. */
+    /* What Babylon's own CubeMapToSphericalPolynomialTools computes from a cube: E(n) / pi as a
+     * quadratic form with bands 1 and 2 scaled once more by their clamped-cosine factor over pi
+     * (A_1 / pi = 2 / 3, A_2 / pi = 1 / 4: its SphericalPolynomial.updateFromHarmonics multiplies
+     * irradiance harmonics by K_l A_l; measured on our own cube in Babylon 9: exactly these
+     * ratios), in Babylon's left-handed frame (x, y, -z of ours: the z-odd terms z, yz, zx change
+     * sign; write_env.c). The constant K00 E00 - K20 E20 rides on x^2 + y^2 + z^2 = 1: the
+     * polynomial has no constant term. Order x y z xx yy zz yz zx xy. */
     double k[9];
     basis_constants(k);
+    static const int band[9] = {0, 1, 1, 1, 2, 2, 2, 2, 2};
     for (int c = 0; c < 3; c++) {
-        const double e[9] = {sh->c[0][c], sh->c[1][c], sh->c[2][c], sh->c[3][c], sh->c[4][c],
-                             sh->c[5][c], sh->c[6][c], sh->c[7][c], sh->c[8][c]};
+        double e[9];
+        for (int i = 0; i < 9; i++)
+            e[i] = sh->c[i][c] / M_PI * (band[i] ? ss_sh_cosine_factor(band[i]) / M_PI : 1.0);
         double dc = k[0] * e[0] - k[6] * e[6];
-        out[0][c] = k[1] * e[3] / M_PI;
-        out[1][c] = k[1] * e[1] / M_PI;
-        out[2][c] = k[1] * e[2] / M_PI;
-        out[3][c] = (dc + k[8] * e[8]) / M_PI;
-        out[4][c] = (dc - k[8] * e[8]) / M_PI;
-        out[5][c] = (dc + 3.0 * k[6] * e[6]) / M_PI;
-        out[6][c] = k[5] * e[5] / M_PI;
-        out[7][c] = k[7] * e[7] / M_PI;
-        out[8][c] = k[4] * e[4] / M_PI;
+        out[0][c] = k[1] * e[3];
+        out[1][c] = k[1] * e[1];
+        out[2][c] = -k[1] * e[2];
+        out[3][c] = dc + k[8] * e[8];
+        out[4][c] = dc - k[8] * e[8];
+        out[5][c] = dc + 3.0 * k[6] * e[6];
+        out[6][c] = -k[5] * e[5];
+        out[7][c] = -k[7] * e[7];
+        out[8][c] = k[4] * e[4];
     }
 }
 

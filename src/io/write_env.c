@@ -7,7 +7,15 @@
  * {x, y, z, xx, yy, zz, yz, zx, xy} (RGB each), specular.mipmaps = one {position, length} per
  * face, level-major, faces +X -X +Y -Y +Z -Z, and specular.lodGenerationScale 0.8. Babylon's
  * loader requires the full chain (6 (log2(width) + 1) images). Each face is an RGBD PNG (8-bit
- * RGBA), rows top to bottom. */
+ * RGBA).
+ * Orientation: Babylon's world is left-handed, and glTF's right-handed frame (ours) maps onto it
+ * by z -> -z (its glTF loader's root node); a .env is sampled at the left-handed direction (in a
+ * right-handed scene Babylon negates z before the lookup, REFLECTIONMAP_OPPOSITEZ). So face f of
+ * the file holds our radiance at (x, y, -z): +Z and -Z trade places, the side faces and +-Z are
+ * mirrored left-right, +-Y top-bottom. And Babylon writes its faces through readPixels with
+ * DumpData's invertY and loads them with invertY, so a PNG's first row is the face's bottom row:
+ * rows are stored bottom to top. Both were checked by rendering in Babylon.js
+ * (tests/test_engines.sh). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,20 +37,38 @@ static void free_blobs(png_blob *b, int n)
     free(b);
 }
 
+/* Face f of a level in Babylon's layout (above) from our cube face of width w into rgba. */
+static void babylon_face(const ss_cubemap *cm, int level, int f, float *rgba)
+{
+    static const int from[6] = {SS_FACE_PX, SS_FACE_NX, SS_FACE_PY, SS_FACE_NY, SS_FACE_NZ, SS_FACE_PZ};
+    int w = ss_level_size(cm->size, level);
+    int side = f != SS_FACE_PY && f != SS_FACE_NY; /* mirrored left-right by z -> -z */
+    const float *src = ss_cubemap_face(cm, level, from[f]);
+    for (int y = 0; y < w; y++)
+        for (int x = 0; x < w; x++) {
+            /* z -> -z flips +-Y top-bottom, which the bottom-to-top rows undo */
+            int sx = side ? w - 1 - x : x, sy = side ? w - 1 - y : y;
+            memcpy(rgba + 4 * ((size_t)y * w + x), src + 4 * ((size_t)sy * w + sx), 4 * sizeof(float));
+        }
+}
+
 /* Every face of every level as an RGBD PNG, level-major. */
 static ss_status encode_faces(const char *path, const ss_cubemap *cm, png_blob **out, ss_error *err)
 {
     int n = cm->levels * 6;
     png_blob *b = calloc((size_t)n, sizeof *b);
     unsigned char *px = malloc((size_t)cm->size * cm->size * 4);
-    ss_status st = b && px ? SS_OK : ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory", path);
+    float *face = malloc((size_t)cm->size * cm->size * 4 * sizeof(float));
+    ss_status st = b && px && face ? SS_OK : ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory", path);
     for (int k = 0; st == SS_OK && k < cm->levels; k++) {
         int w = ss_level_size(cm->size, k);
         for (int f = 0; st == SS_OK && f < 6; f++) {
-            ss_rgbd_encode(ss_cubemap_face(cm, k, f), (size_t)w * w, px);
+            babylon_face(cm, k, f, face);
+            ss_rgbd_encode(face, (size_t)w * w, px);
             st = ss_encode_png8(px, w, w, path, &b[k * 6 + f].data, &b[k * 6 + f].size, err);
         }
     }
+    free(face);
     free(px);
     if (st != SS_OK && b) {
         free_blobs(b, n);

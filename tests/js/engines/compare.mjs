@@ -1,0 +1,48 @@
+// The comparison with `splitsum render`'s split-sum panel: both images in linear RGB (the
+// reference was rendered with --tonemap clamp, so it decodes exactly through the sRGB curve; an
+// engine's bytes decode through its own output curve, `decode`), spheres laid out as src/render/render.c lays them (cell = W /
+// cols, radius 0.9 of the half cell, orthographic view along -Z). Per sphere, the relative L1
+// error of the luminance over its interior (r < 0.85 R: the silhouette is where the engines'
+// horizon handling and antialiasing differ), skipping pixels saturated in either image.
+export const RADIUS = 0.9;
+const srgbToLinear = (u) => (u <= 0.04045 ? u / 12.92 : Math.pow((u + 0.055) / 1.055, 2.4));
+const lum = (r, g, b) => 0.2126 * r + 0.7152 * g + 0.0722 * b;
+
+export function sphereErrors(ref, eng, width, height, cols, rowNames, decode) {
+  const cell = width / cols, out = [];
+  for (let row = 0; row < height / cell; row++) {
+    for (let col = 0; col < cols; col++) {
+      let sa = 0, sr = 0, se = 0, n = 0;
+      for (let y = row * cell; y < (row + 1) * cell; y++) {
+        for (let x = col * cell; x < (col + 1) * cell; x++) {
+          const cx = ((x % cell) + 0.5) / cell * 2 - 1, cy = ((y % cell) + 0.5) / cell * 2 - 1;
+          if (Math.hypot(cx, cy) / RADIUS >= 0.85) continue;
+          const i = (y * width + x) * 4;
+          const r = [0, 1, 2].map((c) => srgbToLinear(ref[i + c] / 255));
+          const e = [0, 1, 2].map((c) => decode(eng[i + c] / 255));
+          if (Math.max(...r) >= 0.99 || Math.max(...e) >= 0.99) continue;
+          sa += Math.abs(lum(...e) - lum(...r));
+          sr += lum(...r);
+          se += lum(...e);
+          n++;
+        }
+      }
+      out.push({material: rowNames[row], roughness: col / (cols - 1), pixels: n, rel_l1: sr > 0 ? sa / sr : 0, ratio: sr > 0 ? se / sr : 0});
+    }
+  }
+  return out;
+}
+
+export function summary(errs) {
+  const v = errs.filter((e) => e.pixels > 0).map((e) => e.rel_l1);
+  return {mean: v.reduce((a, b) => a + b, 0) / v.length, max: Math.max(...v)};
+}
+
+// Per-sphere tolerance on rel_l1, from the measured engine-vs-panel floor (docs/engines.md):
+// the mirror sphere only differs by 8-bit output and RGBD; r = 1 metal by how the engine's lod
+// falls between the 2 x 2 and 1 x 1 levels; everything else by the engine's BRDF details.
+export function tolerance(e) {
+  if (e.material === 'metal' && e.roughness === 0) return 0.015;
+  if (e.material === 'metal' && e.roughness === 1) return 0.30;
+  return 0.10;
+}
