@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages splitsum needs to build and test. As root it runs apt-get;
 # otherwise it prints the apt-get line and fails, so nothing half-configured follows.
 set -euo pipefail
-pkgs=(build-essential cmake pkg-config clang libclang-rt-dev libstb-dev libopenexr-dev libpng-dev libzstd-dev nodejs npm valgrind glslang-tools python3-numpy python3-pytest chromium)
+pkgs=(build-essential cmake pkg-config clang libclang-rt-dev libstb-dev libopenexr-dev libpng-dev libzstd-dev nodejs npm valgrind glslang-tools python3-numpy python3-pytest chromium libfilament-tools)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
