@@ -74,12 +74,29 @@ static ss_status engine_cube(const bake_target_ctx *c, ss_lobe lobe, ss_engine e
     return st;
 }
 
-static ss_status save_with_signals_held(ss_status (*save)(const char *, const ss_cubemap *, const ss_sh *, ss_error *),
-                                        const char *path, const ss_cubemap *cm, const ss_sh *sh, ss_error *err)
+typedef ss_status (*engine_saver)(const char *, const ss_cubemap *, const ss_sh *, ss_error *);
+
+/* DIR/<engine>/<file>: the engine's specular cube at its own schedule (a power-of-two face),
+ * written by `save` with the SH; the subfolder's path is left in sub. */
+static ss_status save_engine_cube(const bake_target_ctx *c, const char *dir, ss_engine e, const char *file,
+                                  engine_saver save, char *sub, size_t n, ss_error *err)
 {
-    cli_signals_block();
-    ss_status st = save(path, cm, sh, err);
+    ss_status st = sub_dir(sub, n, dir, ss_engine_name(e), err);
+    if (st != SS_OK)
+        return st;
+    if ((c->size & (c->size - 1)) != 0)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "bake: --target %s needs a power-of-two --size (got %d)",
+                            ss_engine_name(e), c->size);
+    ss_cubemap cm;
+    st = engine_cube(c, SS_LOBE_GGX, e, c->size, ss_engine_levels(e, c->size), &cm, err);
+    if (st != SS_OK)
+        return st;
+    char path[4200];
+    path_in(path, sizeof path, sub, file);
+    cli_signals_block(); /* the temporary + rename completes before a signal is acted on */
+    st = save(path, &cm, c->sh, err);
     cli_signals_unblock();
+    ss_cubemap_free(&cm);
     return st;
 }
 
@@ -87,20 +104,8 @@ static ss_status save_with_signals_held(ss_status (*save)(const char *, const ss
 static ss_status bake_filament(const bake_target_ctx *c, const char *dir, ss_error *err)
 {
     char sub[4096], path[4200];
-    ss_status st = sub_dir(sub, sizeof sub, dir, "filament", err);
-    if (st != SS_OK)
-        return st;
-    if ((c->size & (c->size - 1)) != 0)
-        return ss_error_set(err, SS_ERR_INVALID_ARG, "bake: --target filament needs a power-of-two --size (got %d)",
-                            c->size);
-    ss_cubemap ibl;
-    st = engine_cube(c, SS_LOBE_GGX, SS_ENGINE_FILAMENT, c->size, ss_engine_levels(SS_ENGINE_FILAMENT, c->size), &ibl,
-                     err);
-    if (st != SS_OK)
-        return st;
-    path_in(path, sizeof path, sub, "filament_ibl.ktx");
-    st = save_with_signals_held(ss_save_filament_ktx, path, &ibl, c->sh, err);
-    ss_cubemap_free(&ibl);
+    ss_status st = save_engine_cube(c, dir, SS_ENGINE_FILAMENT, "filament_ibl.ktx", ss_save_filament_ktx, sub,
+                                    sizeof sub, err);
     /* the skybox: the source at the output size, one level (cmgen's extractCubemapFaces) */
     ss_cubemap sky;
     if (st == SS_OK)
@@ -109,7 +114,9 @@ static ss_status bake_filament(const bake_target_ctx *c, const char *dir, ss_err
         ss_cubemap one = sky;
         one.levels = 1;
         path_in(path, sizeof path, sub, "filament_skybox.ktx");
-        st = save_with_signals_held(ss_save_filament_ktx, path, &one, NULL, err);
+        cli_signals_block();
+        st = ss_save_filament_ktx(path, &one, NULL, err);
+        cli_signals_unblock();
         ss_cubemap_free(&sky);
     }
     if (st == SS_OK && path_in(path, sizeof path, sub, "sh.txt"))
@@ -120,22 +127,8 @@ static ss_status bake_filament(const bake_target_ctx *c, const char *dir, ss_err
 /* babylon/environment.env */
 static ss_status bake_babylon(const bake_target_ctx *c, const char *dir, ss_error *err)
 {
-    char sub[4096], path[4200];
-    ss_status st = sub_dir(sub, sizeof sub, dir, "babylon", err);
-    if (st != SS_OK)
-        return st;
-    if ((c->size & (c->size - 1)) != 0)
-        return ss_error_set(err, SS_ERR_INVALID_ARG, "bake: --target babylon needs a power-of-two --size (got %d)",
-                            c->size);
-    ss_cubemap cm;
-    st = engine_cube(c, SS_LOBE_GGX, SS_ENGINE_BABYLON, c->size, ss_engine_levels(SS_ENGINE_BABYLON, c->size), &cm,
-                     err);
-    if (st != SS_OK)
-        return st;
-    path_in(path, sizeof path, sub, "environment.env");
-    st = save_with_signals_held(ss_save_babylon_env, path, &cm, c->sh, err);
-    ss_cubemap_free(&cm);
-    return st;
+    char sub[4096];
+    return save_engine_cube(c, dir, SS_ENGINE_BABYLON, "environment.env", ss_save_babylon_env, sub, sizeof sub, err);
 }
 
 static ss_status save_ktx2(const char *dir, const char *folder, const char *file, const ss_cubemap *cm, ss_error *err)

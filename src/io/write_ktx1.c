@@ -55,16 +55,14 @@ ss_status ss_save_filament_ktx(const char *path, const ss_cubemap *cm, const ss_
         return ss_error_set(err, SS_ERR_LIMIT, "%s: sh metadata does not fit", path);
     uint32_t kv_size = sh ? 3u + (uint32_t)vlen + 1u : 0u; /* "sh\0" + value + NUL */
     uint32_t kv_bytes = sh ? 4u + ((kv_size + 3u) & ~3u) : 0u;
-    size_t face_max = (size_t)cm->size * cm->size * 4;
-    unsigned char *px = malloc(face_max);
-    if (!px)
-        return ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory", path);
-
     ss_atomic_file af;
     ss_status st = ss_atomic_open(&af, path, err);
-    if (st != SS_OK) {
-        free(px);
+    if (st != SS_OK)
         return st;
+    unsigned char *px = malloc((size_t)cm->size * cm->size * 4); /* one packed face */
+    if (!px) {
+        ss_atomic_abort(&af);
+        return ss_error_set(err, SS_ERR_NOMEM, "%s: out of memory", path);
     }
     FILE *fp = af.fp;
     const uint32_t header[13] = {0x04030201u, GL_R11F_G11F_B10F, 1, GL_RGB, GL_R11F_G11F_B10F, GL_R11F_G11F_B10F,
