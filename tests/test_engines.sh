@@ -13,7 +13,7 @@ if [ -n "${SS_SANITIZED:-}" ] || [ -n "${SS_VALGRIND:-}" ]; then
   echo "test_engines: skipped under the sanitizers / valgrind (chromium and python are system tools)"; exit 77
 fi
 if ! command -v node >/dev/null 2>&1; then echo "test_engines: skipped: node not found"; exit 77; fi
-for m in puppeteer-core babylonjs; do
+for m in puppeteer-core; do
   [ -d "$js/node_modules/$m" ] || { echo "test_engines: skipped: $js/node_modules/$m missing (run 'npm ci' in tests/js)"; exit 77; }
 done
 if ! "$py" -c "import numpy" 2>/dev/null; then
@@ -23,15 +23,27 @@ export PUPPETEER_SKIP_DOWNLOAD=1
 work=$SS_TEST_TMP/engines
 rm -rf "$work" && mkdir -p "$work/out"
 size=64 W=256 cols=4 ev=-2
-"$SPLITSUM" bake --quiet -o "$work/bake" --target babylon --size $size || exit 1
+"$SPLITSUM" bake --quiet -o "$work/bake" --target babylon,filament --size $size || exit 1
 # the reference: the generic split-sum set shaded by splitsum itself (linear, clamp tonemap)
 "$SPLITSUM" render builtin:sky -o "$work/ref.png" --size $W --cols $cols --materials metal,dielectric \
   --tonemap clamp --exposure $ev --samples 4 --env-size $size --threads 2 >/dev/null || exit 1
-SPLITSUM_LIBRARY="$SS_BUILD_DIR/libsplitsum.so" PYTHONPATH="$SS_SOURCE_DIR/python" PYTHONDONTWRITEBYTECODE=1 \
-  "$py" "$js/engines/make_variants.py" babylon $size "$work/var" || exit 1
 cp "$work/ref.png" "$work/out/reference.png"
-node "$js/engines/run_babylon.mjs" "$work/ref.png" $W $cols $ev "$work/out" ok="$work/bake/babylon/environment.env" \
-  faces="$work/var/faces.env" axis="$work/var/axis.env" schedule="$work/var/schedule.env" sh="$work/var/sh.env"
-rc=$?
-[ $rc -eq 0 ] && echo "test_engines: babylon: our .env within tolerance, every deliberate mistake breaks it"
+rc=0 skipped=0
+# engine, the file bake wrote, its extension, its npm package
+for spec in "babylon babylon/environment.env env babylonjs" "filament filament/filament_ibl.ktx ktx filament"; do
+  set -- $spec
+  [ -d "$js/node_modules/$4" ] || { echo "test_engines: $1: skipped: $js/node_modules/$4 missing"; exit 1; }
+  SPLITSUM_LIBRARY="$SS_BUILD_DIR/libsplitsum.so" PYTHONPATH="$SS_SOURCE_DIR/python" PYTHONDONTWRITEBYTECODE=1 \
+    "$py" "$js/engines/make_variants.py" "$1" $size "$work/var_$1" || exit 1
+  v=$work/var_$1
+  node "$js/engines/run_engine.mjs" "$1" "$work/ref.png" $W $cols $ev "$work/out" ok="$work/bake/$2" \
+    faces="$v/faces.$3" axis="$v/axis.$3" schedule="$v/schedule.$3" sh="$v/sh.$3"
+  r=$?
+  case $r in
+    0) echo "test_engines: $1: our file within tolerance, every deliberate mistake breaks it" ;;
+    77) skipped=1 ;;
+    *) rc=1 ;;
+  esac
+done
+[ $rc -eq 0 ] && [ $skipped -eq 1 ] && exit 77
 exit $rc

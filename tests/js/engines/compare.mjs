@@ -38,11 +38,19 @@ export function summary(errs) {
   return {mean: v.reduce((a, b) => a + b, 0) / v.length, max: Math.max(...v)};
 }
 
-// Per-sphere tolerance on rel_l1, from the measured engine-vs-panel floor (docs/engines.md):
-// the mirror sphere only differs by 8-bit output and RGBD; r = 1 metal by how the engine's lod
-// falls between the 2 x 2 and 1 x 1 levels; everything else by the engine's BRDF details.
-export function tolerance(e) {
-  if (e.material === 'metal' && e.roughness === 0) return 0.015;
-  if (e.material === 'metal' && e.roughness === 1) return 0.30;
-  return 0.10;
+// Per-sphere tolerance on rel_l1, from each engine's measured floor against the panel
+// (docs/engines.md), tight enough that every deliberate mistake breaks at least one sphere.
+//   babylon: the mirror differs only by 8-bit output and RGBD; the r = 1 metal by where Babylon's
+//            lod falls between the 4 x 4 and 2 x 2 levels; the rest by its BRDF details.
+//   filament: its BRDF is not the panel's for metals: roughness is clamped to >= 0.045, whose lod
+//            0.18 mixes in level 1 (the mirror's sun becomes a glow), and multiple-scattering
+//            energy compensation 1 + f0 (1 / E - 1) brightens rough gold up to 3.3x at r = 1
+//            (E = A + B = 1 - ln 2 there); dielectrics (f0 = 0.04) are close.
+const TOLERANCE = {
+  babylon: {metal: [0.015, 0.10, 0.10, 0.30], dielectric: [0.10, 0.10, 0.10, 0.10]},
+  filament: {metal: [0.40, 0.15, 0.45, 3.0], dielectric: [0.10, 0.10, 0.10, 0.10]},
+};
+export function tolerance(engine, e) {
+  const t = TOLERANCE[engine][e.material];
+  return t[Math.round(e.roughness * (t.length - 1))];
 }
