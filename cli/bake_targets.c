@@ -81,12 +81,12 @@ typedef ss_status (*engine_saver)(const char *, const ss_cubemap *, const ss_sh 
 static ss_status save_engine_cube(const bake_target_ctx *c, const char *dir, ss_engine e, const char *file,
                                   engine_saver save, char *sub, size_t n, ss_error *err)
 {
-    ss_status st = sub_dir(sub, n, dir, ss_engine_name(e), err);
-    if (st != SS_OK)
-        return st;
     if ((c->size & (c->size - 1)) != 0)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "bake: --target %s needs a power-of-two --size (got %d)",
                             ss_engine_name(e), c->size);
+    ss_status st = sub_dir(sub, n, dir, ss_engine_name(e), err);
+    if (st != SS_OK)
+        return st;
     ss_cubemap cm;
     st = engine_cube(c, SS_LOBE_GGX, e, c->size, ss_engine_levels(e, c->size), &cm, err);
     if (st != SS_OK)

@@ -360,6 +360,12 @@ int cmd_bake(int argc, char **argv)
         return CLI_USAGE;
     }
 
+    const unsigned pow2_targets = BAKE_TARGET_BIT(SS_ENGINE_FILAMENT) | BAKE_TARGET_BIT(SS_ENGINE_BABYLON);
+    if (st == SS_OK && (targets & pow2_targets) && (size & (size - 1)) != 0) {
+        cli_error("bake: --target filament and babylon need a power-of-two --size (got %d)", size);
+        ss_cubemap_free(&src);
+        return CLI_USAGE;
+    }
     /* The output folder only once the input is known to be good: a bad input leaves nothing. */
     if (st == SS_OK && make_dirs(dir) != 0) {
         cli_error("%s: cannot create the output folder: %s", dir, strerror(errno));

@@ -110,6 +110,9 @@ def test_bad_target_leaves_nothing(cli, tmp_path):
     out = tmp_path / "x"
     r = subprocess.run([cli, "bake", "-o", str(out), "--target", "unity"], capture_output=True, text=True)
     assert r.returncode != 0 and "unity" in r.stderr and not out.exists()
+    r = subprocess.run([cli, "bake", "-o", str(out), "--size", "48", "--target", "babylon"], capture_output=True,
+                       text=True)
+    assert r.returncode != 0 and "power-of-two" in r.stderr and not out.exists()
 
 
 def test_filament_matches_cmgen(cli, tmp_path):
