@@ -1,0 +1,166 @@
+/* The engine writers (splitsum/engines.h) without an engine, so that the sanitizer and valgrind
+ * runs cover them (the browser and Python checks skip there): schedules, the SH conversions
+ * reconstruct E(n) / pi (Babylon's with its band factors, in its frame), RGBD round trip, the
+ * files' structure, and refusals that leave no file. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "io/pixel.h"
+#include "splitsum/engines.h"
+#include "splitsum/io.h"
+#include "splitsum/prefilter.h"
+#include "testutil.h"
+
+static unsigned char *slurp(const char *path, size_t *n)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return NULL;
+    fseek(fp, 0, SEEK_END);
+    long len = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    unsigned char *b = malloc(len > 0 ? (size_t)len : 1);
+    *n = b && len > 0 ? fread(b, 1, (size_t)len, fp) : 0;
+    fclose(fp);
+    return b;
+}
+
+static void check_schedules(void)
+{
+    CHECK(ss_engine_levels(SS_ENGINE_FILAMENT, 256) == 5 && ss_engine_levels(SS_ENGINE_FILAMENT, 64) == 3);
+    CHECK(ss_engine_levels(SS_ENGINE_BABYLON, 64) == 7 && ss_engine_levels(SS_ENGINE_KHRONOS, 64) == 5);
+    CHECK(ss_gltf_ibl_levels(256) == 5);
+    CHECK_NEAR(ss_engine_roughness(SS_ENGINE_FILAMENT, 1, 3, 64), 1.0 - sqrt(0.5), 1e-12);
+    CHECK_NEAR(ss_engine_roughness(SS_ENGINE_BABYLON, 2, 7, 64), sqrt(pow(2.0, 2.5) / 64.0), 1e-12);
+    CHECK(ss_engine_roughness(SS_ENGINE_BABYLON, 0, 7, 64) == 0.0 && ss_engine_roughness(SS_ENGINE_BABYLON, 6, 7, 64) == 1.0);
+    CHECK_NEAR(ss_engine_roughness(SS_ENGINE_KHRONOS, 1, 5, 64), 0.25, 1e-12);
+    CHECK(ss_parse_engine("babylon") == SS_ENGINE_BABYLON && ss_parse_engine("unity") == -1);
+    CHECK(strcmp(ss_engine_name(SS_ENGINE_KHRONOS), "khronos") == 0);
+}
+
+/* The conversions against ss_sh_eval at a few directions. */
+static void check_sh(const ss_sh *e)
+{
+    double f[9][3], p[9][3], cs[9][3];
+    ss_sh_filament(e, f);
+    ss_sh_babylon_polynomial(e, p);
+    ss_sh_condon_shortley(e, cs);
+    ss_sh damped = *e; /* Babylon's bands 1-2 carry A_l / pi once more */
+    for (int i = 1; i < 9; i++)
+        for (int c = 0; c < 3; c++)
+            damped.c[i][c] *= ss_sh_cosine_factor(i < 4 ? 1 : 2) / M_PI;
+    const double dirs[4][3] = {{0, 1, 0}, {0.6, 0, 0.8}, {-0.48, 0.6, -0.64}, {0, 0, -1}};
+    for (int d = 0; d < 4; d++) {
+        double x = dirs[d][0], y = dirs[d][1], z = dirs[d][2], ref[3], dref[3];
+        ss_sh_eval(e, dirs[d], ref);
+        ss_sh_eval(&damped, dirs[d], dref);
+        const double poly[9] = {1, y, z, x, x * y, y * z, 3 * z * z - 1, x * z, x * x - y * y};
+        /* Babylon evaluates at its left-handed (x, y, -z) */
+        const double bz = -z, bab[9] = {x, y, bz, x * x, y * y, bz * bz, y * bz, bz * x, x * y};
+        for (int c = 0; c < 3; c++) {
+            double vf = 0, vb = 0;
+            for (int i = 0; i < 9; i++) {
+                vf += f[i][c] * poly[i];
+                vb += p[i][c] * bab[i];
+            }
+            CHECK_NEAR(vf, ref[c] / M_PI, 1e-9 * (1 + fabs(ref[c])));
+            CHECK_NEAR(vb, dref[c] / M_PI, 1e-9 * (1 + fabs(ref[c])));
+        }
+    }
+    CHECK(cs[1][0] == -e->c[1][0] && cs[2][0] == e->c[2][0] && cs[7][1] == -e->c[7][1]);
+}
+
+static void check_rgbd(void)
+{
+    const float in[4][4] = {{0.5f, 0.25f, 0.1f, 1}, {10, 3, 1, 1}, {300, 1, 0, 1}, {0, 0, 0, 1}};
+    unsigned char out[16];
+    ss_rgbd_encode(&in[0][0], 4, out);
+    for (int t = 0; t < 2; t++) /* within range: decodes back to 8-bit precision */
+        for (int c = 0; c < 3; c++) {
+            double d = out[4 * t + 3] / 255.0, v = pow(out[4 * t + c] / 255.0, 2.2) / d;
+            CHECK_NEAR(v, in[t][c], 0.02 * in[t][0] + 1e-3);
+        }
+    CHECK(out[2 * 4 + 3] == 1 && out[2 * 4] == 255); /* 300 saturates at the range, 255 */
+    CHECK(out[3 * 4] == 0 && out[3 * 4 + 3] == 255);
+}
+
+static void check_files(const ss_cubemap *cm, const ss_sh *e)
+{
+    char path[1200], dir[1024];
+    size_t n = 0;
+    test_tmp_path("engine_writers.ktx", path, sizeof path);
+    CHECK(ss_save_filament_ktx(path, cm, e, NULL) == SS_OK);
+    unsigned char *b = slurp(path, &n);
+    CHECK(b && n > 64 && memcmp(b, "\xabKTX 11\xbb\r\n\x1a\n", 12) == 0);
+    if (b && n > 64) {
+        CHECK(ss_get_u32(b + 16) == 0x8C3A && ss_get_u32(b + 24) == 0x1907 && ss_get_u32(b + 36) == 16);
+        CHECK(ss_get_u32(b + 52) == 6 && ss_get_u32(b + 56) == (uint32_t)cm->levels);
+        uint32_t kv = ss_get_u32(b + 60);
+        CHECK(memcmp(b + 68, "sh", 3) == 0);
+        size_t expect = 64 + kv;
+        for (int k = 0; k < cm->levels; k++)
+            expect += 4 + 6 * (size_t)ss_level_size(cm->size, k) * ss_level_size(cm->size, k) * 4;
+        CHECK(n == expect);
+    }
+    free(b);
+    test_tmp_path("engine_writers.env", path, sizeof path);
+    CHECK(ss_save_babylon_env(path, cm, e, NULL) == SS_OK);
+    b = slurp(path, &n);
+    CHECK(b && n > 8 && memcmp(b, "\x86\x16\x87\x96\xf6\xd6\x96\x36", 8) == 0);
+    CHECK(b && memchr(b + 8, 0, n - 8) && strstr((const char *)b + 8, "\"lodGenerationScale\":0.8"));
+    free(b);
+    test_tmp_path("engine_writers.sh.txt", path, sizeof path);
+    CHECK(ss_save_filament_sh_text(path, e, NULL) == SS_OK);
+    test_tmp_path("", dir, sizeof dir);
+    CHECK(ss_save_gltf_ibl(dir, "engine_writers", cm, e, NULL) == SS_OK);
+    snprintf(path, sizeof path, "%s/engine_writers.gltf", dir);
+    b = slurp(path, &n);
+    CHECK(b && strstr((const char *)b, "\"EXT_lights_image_based\"") && strstr((const char *)b, "\"specularImageSize\": 16"));
+    free(b);
+
+    /* refusals: a chain Babylon cannot load, a name that would break the JSON; no file left */
+    ss_error err;
+    ss_cubemap part = *cm;
+    part.levels = 2;
+    test_tmp_path("engine_writers_bad.env", path, sizeof path);
+    remove(path);
+    CHECK(ss_save_babylon_env(path, &part, e, &err) == SS_ERR_INVALID_ARG && strstr(err.message, path));
+    CHECK(access(path, F_OK) != 0);
+    CHECK(ss_save_gltf_ibl(dir, "a\"b", cm, e, &err) == SS_ERR_INVALID_ARG);
+    CHECK(ss_save_filament_ktx("/nonexistent-dir/x.ktx", cm, e, &err) == SS_ERR_IO && strstr(err.message, "/nonexistent-dir"));
+}
+
+int main(void)
+{
+    check_schedules();
+    check_rgbd();
+    ss_cubemap sky, cm;
+    ss_sh e;
+    CHECK(ss_builtin_sky(16, &sky, NULL) == SS_OK);
+    CHECK(ss_sh_project(&sky, 0, 3, 1, NULL, &e, NULL) == SS_OK);
+    ss_sh_to_irradiance(&e);
+    check_sh(&e);
+    ss_prefilter_options po;
+    ss_prefilter_options_default(&po);
+    double rough[5];
+    for (int k = 0; k < 5; k++)
+        rough[k] = ss_engine_roughness(SS_ENGINE_BABYLON, k, 5, 16);
+    po.levels = 5;
+    po.roughness = rough;
+    po.threads = 1;
+    CHECK(ss_prefilter(&sky, &po, &cm, NULL) == SS_OK && cm.levels == 5);
+    check_files(&cm, &e);
+    /* explicit roughness is refused out of [0, 1] and without a level count */
+    ss_error err;
+    rough[2] = 1.5;
+    ss_cubemap bad;
+    CHECK(ss_prefilter(&sky, &po, &bad, &err) == SS_ERR_INVALID_ARG);
+    po.levels = 0;
+    CHECK(ss_prefilter(&sky, &po, &bad, &err) == SS_ERR_INVALID_ARG);
+    ss_cubemap_free(&cm);
+    ss_cubemap_free(&sky);
+    return test_finish("test_engine_writers");
+}
