@@ -46,23 +46,21 @@ add_custom_command(OUTPUT ${SS_FAST_CACHE_KEY_H}
   COMMAND ${CMAKE_COMMAND} "-DFILES=${SS_TABLE_SOURCES}" -DOUT=${SS_FAST_CACHE_KEY_H}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fast_cache_key.cmake
   DEPENDS ${SS_TABLE_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fast_cache_key.cmake VERBATIM)
-add_library(splitsum ${SS_LIB_SOURCES} ${SS_FAST_CACHE_KEY_H})
+# The sources compile once (position-independent) into an object library; the static `splitsum`
+# (the CLI, tests, tools, find_package consumers) and the shared `splitsum_shared`
+# (libsplitsum.so, for ctypes / FFI callers such as python/splitsum) are both made from it.
+add_library(splitsum_obj OBJECT ${SS_LIB_SOURCES} ${SS_FAST_CACHE_KEY_H})
 # Its 8-lane sqrtf becomes one instruction only when sqrtf need not set errno (the library never
 # reads errno); its 8-lane helpers are static inline, so the AVX-argument ABI note does not apply.
 set_source_files_properties(src/filter/fast_pyramid.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
-target_include_directories(splitsum
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+target_include_directories(splitsum_obj
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated ${STB_INCLUDE_DIR}
-          ${OPENEXRCORE_INCLUDE_DIRS})
-target_compile_options(splitsum PRIVATE ${SS_WARNINGS})
-target_link_libraries(splitsum PRIVATE ${STB_LIBRARY} ${OPENEXRCORE_LIBRARY} Threads::Threads)
-# libpng: 16-bit PNG output (stb_image_write only writes 8 bits).
-target_include_directories(splitsum PRIVATE ${PNG_INCLUDE_DIRS})
-target_link_libraries(splitsum PRIVATE ${PNG_LIBRARIES})
-target_compile_definitions(splitsum PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}")
-if(M_LIBRARY)
-  target_link_libraries(splitsum PUBLIC ${M_LIBRARY})
-endif()
+          ${OPENEXRCORE_INCLUDE_DIRS} ${PNG_INCLUDE_DIRS})
+target_compile_options(splitsum_obj PRIVATE ${SS_WARNINGS})
+target_compile_definitions(splitsum_obj PRIVATE SPLITSUM_VERSION="${PROJECT_VERSION}")
+set_target_properties(splitsum_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set(SS_GPU_LINKS "")
 # ---- the GPU backend (gpu.h, docs/gpu.md): Vulkan compute through volk, loaded at run time ----
 find_path(VOLK_INCLUDE_DIR volk.h)
 find_program(GLSLANG_VALIDATOR glslangValidator)
@@ -95,17 +93,40 @@ if(SPLITSUM_GPU)
   endforeach()
   file(GLOB SS_GPU_SOURCES CONFIGURE_DEPENDS src/gpu/*.c)
   list(REMOVE_ITEM SS_GPU_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/gpu/gpu_none.c)
-  target_sources(splitsum PRIVATE ${SS_GPU_SOURCES} ${SS_GPU_GENERATED})
-  target_include_directories(splitsum PRIVATE ${SS_GEN} ${VOLK_INCLUDE_DIR})
+  target_sources(splitsum_obj PRIVATE ${SS_GPU_SOURCES} ${SS_GPU_GENERATED})
+  target_include_directories(splitsum_obj PRIVATE ${SS_GEN} ${VOLK_INCLUDE_DIR})
   # volk.c is third-party code, not written for the project's warning flags.
   set_source_files_properties(src/gpu/vk_loader.c PROPERTIES COMPILE_OPTIONS "-w")
-  target_link_libraries(splitsum PRIVATE ${CMAKE_DL_LIBS})
+  set(SS_GPU_LINKS ${CMAKE_DL_LIBS})
   install(DIRECTORY src/gpu/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/splitsum/shaders/gpu)
 else()
   message(STATUS "splitsum: the Vulkan backend is off (SPLITSUM_GPU; it needs volk.h + volk.c and glslangValidator)")
-  target_sources(splitsum PRIVATE src/gpu/gpu_none.c src/gpu/gpu_prefilter.c)
+  target_sources(splitsum_obj PRIVATE src/gpu/gpu_none.c src/gpu/gpu_prefilter.c)
 endif()
-set_target_properties(splitsum PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
+
+# What both libraries link: stb, OpenEXRCore, libpng (16-bit PNG output; stb_image_write only
+# writes 8 bits), threads, libm, and libdl for the Vulkan loader.
+function(ss_library_links target)
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PRIVATE ${STB_LIBRARY} ${OPENEXRCORE_LIBRARY} ${PNG_LIBRARIES} Threads::Threads
+                        ${SS_GPU_LINKS})
+  if(M_LIBRARY)
+    target_link_libraries(${target} PUBLIC ${M_LIBRARY})
+  endif()
+  set_target_properties(${target} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
+endfunction()
+add_library(splitsum STATIC $<TARGET_OBJECTS:splitsum_obj>)
+ss_library_links(splitsum)
+# Not in the libFuzzer build: its coverage-instrumented objects belong in the fuzz programs only.
+if(NOT SPLITSUM_FUZZ)
+  add_library(splitsum_shared SHARED $<TARGET_OBJECTS:splitsum_obj>)
+  ss_library_links(splitsum_shared)
+  set_target_properties(splitsum_shared PROPERTIES OUTPUT_NAME splitsum)
+  set(SS_INSTALLED_LIBS splitsum splitsum_shared)
+else()
+  set(SS_INSTALLED_LIBS splitsum)
+endif()
 
 file(GLOB SS_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 add_executable(splitsum_cli ${SS_CLI_SOURCES})
@@ -119,7 +140,7 @@ target_link_libraries(splitsum_cli PRIVATE splitsum Threads::Threads)
 install(DIRECTORY include/splitsum DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The shader code of the lookups, for engines to build into their own pipelines.
 install(DIRECTORY src/lookup/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/splitsum/shaders)
-install(TARGETS splitsum EXPORT splitsumTargets
+install(TARGETS ${SS_INSTALLED_LIBS} EXPORT splitsumTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS splitsum_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT splitsumTargets NAMESPACE splitsum:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/splitsum)
@@ -188,7 +209,7 @@ ss_add_programs(tools)
 
 if(SPLITSUM_FUZZ)
   # libFuzzer targets (clang): the library gets coverage instrumentation and the sanitizers.
-  target_compile_options(splitsum PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_compile_options(splitsum_obj PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   target_link_options(splitsum INTERFACE -fsanitize=address,undefined)
   file(GLOB SS_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/fuzz_*.c)
   foreach(src ${SS_FUZZ_SOURCES})

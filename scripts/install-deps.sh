@@ -4,9 +4,12 @@
 set -euo pipefail
 # mesa-vulkan-drivers (lavapipe), libvulkan-dev, libvulkan-volk-dev: the Vulkan backend and its tests
 # (docs/gpu.md); CI has no GPU, lavapipe runs the shaders on the CPU. vulkan-validationlayers:
-# test_gpu_validation checks the library's Vulkan use and synchronisation.
+# test_gpu_validation checks the library's Vulkan use and synchronisation. python3-numpy,
+# python3-pytest: the Python module's tests; chromium: the engines' own renders of our bakes
+# (test_engines); libfilament-tools: cmgen, to compare the Filament target with.
 pkgs=(build-essential cmake pkg-config clang libclang-rt-dev libstb-dev libopenexr-dev libpng-dev libzstd-dev nodejs npm valgrind glslang-tools
-      mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers)
+      mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers
+      python3-numpy python3-pytest chromium libfilament-tools)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -90,9 +90,6 @@ typedef struct ss_prefilter_options {
     int size;             /* output face size; 0: the source face size */
     int levels;           /* 0: down to 1x1 (the hdrp mapping defaults to 7) */
     int samples;          /* samples per texel for sampling methods; 0: per-level automatic */
-    double target_error;  /* sampling methods, > 0: per level, the samples for an expected noise
-                             rel_l1 of at most this (method_sampling.c: two pilot runs measure the
-                             level's noise, which falls as N^-1/2); overrides samples */
     int level_samples[SS_MAX_LEVELS]; /* explicit per-level counts (0 = unset), e.g. HDRP's */
     ss_sequence sequence;
     ss_decorrelation decorrelation;
@@ -118,10 +115,21 @@ typedef struct ss_prefilter_options {
                               (*fast_context NULL at first): used when it was built for this
                               call's sizes, levels, mapping and tolerance, else replaced; the
                               caller destroys the last one (ss_fast_filter_destroy) */
+    const double *roughness; /* NULL: each level's roughness from `mapping`; else `levels` (which
+                                must then be set) explicit perceptual roughness values in [0, 1],
+                                for an engine's own schedule (docs/engines.md). Not with the fast
+                                method, whose tables are built per mapping. */
+    double target_error;  /* sampling methods, > 0: per level, the samples for an expected noise
+                             rel_l1 of at most this (method_sampling.c: two pilot runs measure the
+                             level's noise, which falls as N^-1/2); overrides samples */
 } ss_prefilter_options;
 
 /* The default configuration: GGX, linear mapping, karis weight, full chain, default method. */
 void ss_prefilter_options_default(ss_prefilter_options *opt);
+
+/* sizeof(ss_prefilter_options), for bindings that mirror the struct (python/splitsum checks its
+ * mirror against it when it loads the library). */
+size_t ss_prefilter_options_size(void);
 
 /* Applies a named preset on top of opt: "default" or "hdrp" (HDRP's configuration: hdrp mapping,
  * 7 levels, 21/34/55/89/89/89 samples on levels 1-6, golden-spiral samples shared by every texel,
@@ -130,12 +138,14 @@ ss_status ss_prefilter_preset(ss_prefilter_options *opt, const char *name, ss_er
 
 /* Perceptual roughness of level k of `levels` under a mapping. */
 double ss_level_roughness(ss_mapping mapping, int level, int levels);
+/* Level k's roughness under opt: opt->roughness[k] when set, else the mapping's. */
+double ss_prefilter_level_roughness(const ss_prefilter_options *opt, int level, int levels);
 
 /* The level count a run will produce for an output of face size `size`. */
 int ss_prefilter_level_count(const ss_prefilter_options *opt, int size);
 
 /* Writes the splitsum.levels JSON, e.g. {"lobe": "ggx", "mapping": "linear", "weight": "karis",
- * "roughness": [0.0, 0.1429, ...]}. Returns the length, or -1 when it does not fit. */
+ * "roughness": [0.0, 0.1429, ...]}; mapping "explicit" when opt->roughness is set. Returns the length, or -1 when it does not fit. */
 int ss_levels_json(const ss_prefilter_options *opt, int levels, char *buf, size_t n);
 
 /* Prefilters `src` (level 0 is used, at its own detail) into `out` (allocated here). */

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The engine targets checked by the engines themselves (docs/engines.md): headless Chromium
+# (Debian's chromium, WebGL through SwiftShader) renders spheres lit by `splitsum bake --target`
+# output in the engine, reads the pixels back and compares them with `splitsum render`'s
+# split-sum panel; each deliberate mistake (tests/js/engines/make_variants.py: face order,
+# flipped axis, roughness schedule, SH scale) must break the tolerance the real output keeps.
+# Skips (77) where Chromium cannot start, and under the sanitizers / valgrind (system tools).
+set -u
+: "${SS_SOURCE_DIR:?}" "${SS_TEST_TMP:?}" "${SPLITSUM:?}" "${SS_BUILD_DIR:?}"
+js=$SS_SOURCE_DIR/tests/js
+py=/usr/bin/python3
+if [ -n "${SS_SANITIZED:-}" ] || [ -n "${SS_VALGRIND:-}" ]; then
+  echo "test_engines: skipped under the sanitizers / valgrind (chromium and python are system tools)"; exit 77
+fi
+if ! command -v node >/dev/null 2>&1; then echo "test_engines: skipped: node not found"; exit 77; fi
+for m in puppeteer-core; do
+  [ -d "$js/node_modules/$m" ] || { echo "test_engines: skipped: $js/node_modules/$m missing (run 'npm ci' in tests/js)"; exit 77; }
+done
+if ! "$py" -c "import numpy" 2>/dev/null; then
+  echo "test_engines: skipped: $py with numpy is needed for the deliberate mistakes"; exit 77
+fi
+export PUPPETEER_SKIP_DOWNLOAD=1
+work=$SS_TEST_TMP/engines
+rm -rf "$work" && mkdir -p "$work/out"
+size=64 W=256 cols=4 ev=-2
+"$SPLITSUM" bake --quiet -o "$work/bake" --target babylon,filament --size $size || exit 1
+# the reference: the generic split-sum set shaded by splitsum itself (linear, clamp tonemap)
+"$SPLITSUM" render builtin:sky -o "$work/ref.png" --size $W --cols $cols --materials metal,dielectric \
+  --tonemap clamp --exposure $ev --samples 4 --env-size $size --threads 2 >/dev/null || exit 1
+cp "$work/ref.png" "$work/out/reference.png"
+rc=0 skipped=0
+# engine, the file bake wrote, its extension, its npm package
+for spec in "babylon babylon/environment.env env babylonjs" "filament filament/filament_ibl.ktx ktx filament"; do
+  set -- $spec
+  [ -d "$js/node_modules/$4" ] || { echo "test_engines: $1: skipped: $js/node_modules/$4 missing"; exit 1; }
+  SPLITSUM_LIBRARY="$SS_BUILD_DIR/libsplitsum.so" PYTHONPATH="$SS_SOURCE_DIR/python" PYTHONDONTWRITEBYTECODE=1 \
+    "$py" "$js/engines/make_variants.py" "$1" $size "$work/var_$1" || exit 1
+  v=$work/var_$1
+  node "$js/engines/run_engine.mjs" "$1" "$work/ref.png" $W $cols $ev "$work/out" ok="$work/bake/$2" \
+    faces="$v/faces.$3" axis="$v/axis.$3" schedule="$v/schedule.$3" sh="$v/sh.$3"
+  r=$?
+  case $r in
+    0) echo "test_engines: $1: our file within tolerance, every deliberate mistake breaks it" ;;
+    77) skipped=1 ;;
+    *) rc=1 ;;
+  esac
+done
+[ $rc -eq 0 ] && [ $skipped -eq 1 ] && exit 77
+exit $rc
