@@ -118,25 +118,6 @@ static void progress_end(progress *p)
 
 /* ---- helpers ---- */
 
-static int make_dirs(const char *dir)
-{
-    char buf[4096];
-    size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof buf)
-        return -1;
-    memcpy(buf, dir, n + 1);
-    for (size_t i = 1; i <= n; i++)
-        if (buf[i] == '/' || buf[i] == '\0') {
-            char c = buf[i];
-            buf[i] = '\0';
-            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return -1;
-            buf[i] = c;
-        }
-    struct stat st;
-    return stat(dir, &st) == 0 && S_ISDIR(st.st_mode) ? 0 : -1;
-}
-
 static int join(char *out, size_t n, const char *dir, const char *name)
 {
     int w = snprintf(out, n, "%s/%s", dir, name);
@@ -378,7 +359,7 @@ int cmd_bake(int argc, char **argv)
         return CLI_USAGE;
     }
     /* The output folder only once the input is known to be good: a bad input leaves nothing. */
-    if (st == SS_OK && make_dirs(dir) != 0) {
+    if (st == SS_OK && ss_make_dirs(dir) != 0) {
         cli_error("%s: cannot create the output folder: %s", dir, strerror(errno));
         ss_cubemap_free(&src);
         return CLI_FAIL;

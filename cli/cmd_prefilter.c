@@ -307,7 +307,7 @@ int cmd_prefilter(int argc, char **argv)
     size_t olen = strlen(out);
     struct stat sb;
     int to_dir = nin > 1 || (olen && out[olen - 1] == '/') || (stat(out, &sb) == 0 && S_ISDIR(sb.st_mode));
-    if (to_dir && ((stat(out, &sb) != 0 && mkdir(out, 0777) != 0) || (stat(out, &sb) == 0 && !S_ISDIR(sb.st_mode)))) {
+    if (to_dir && ss_make_dirs(out) != 0) {
         cli_error("prefilter: %s: cannot use as the output folder of %d inputs", out, nin);
         return CLI_FAIL;
     }

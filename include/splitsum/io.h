@@ -66,6 +66,10 @@ typedef struct ss_load_report {
 
 void ss_load_options_default(ss_load_options *opt);
 
+/* Creates the folder dir and its missing parents (mkdir -p). 0 when dir is then a folder, -1
+ * (errno set) otherwise. */
+int ss_make_dirs(const char *dir);
+
 /* ss_load_options.face_size for integrating an equirect at its own detail: the face of the
  * smallest power of two whose face-centre texels (2 / F radians) are no wider than the map's
  * pixels (2 pi / W), F = 2^ceil(log2(W / pi)): W/2 for a power-of-two W. A cube whose texels are

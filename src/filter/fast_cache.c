@@ -28,6 +28,7 @@
 #include "fast_cache_key.h"
 #include "fast_context.h"
 #include "io/formats.h"
+#include "splitsum/io.h"
 
 /* Bumped with any change of the file's layout. */
 #define SS_FAST_CACHE_REVISION 1u
@@ -405,25 +406,6 @@ static void prune(const char *dir, const char *name)
     free(files);
 }
 
-/* mkdir -p */
-static int make_dirs(const char *dir)
-{
-    char buf[4096];
-    size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof buf)
-        return -1;
-    memcpy(buf, dir, n + 1);
-    for (size_t i = 1; i <= n; i++)
-        if (buf[i] == '/' || buf[i] == '\0') {
-            char c = buf[i];
-            buf[i] = '\0';
-            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return -1;
-            buf[i] = c;
-        }
-    return 0;
-}
-
 ss_status ss_fast_filter_create_cached(const ss_fast_filter_desc *d, const char *dir, ss_fast_filter **out,
                                        ss_fast_cache_result *result, char *warning, size_t wn, ss_error *err)
 {
@@ -450,7 +432,7 @@ ss_status ss_fast_filter_create_cached(const ss_fast_filter_desc *d, const char 
     if (!absent && warning)
         snprintf(warning, wn, "%s: rebuilt", le.message);
     ss_error se;
-    if (make_dirs(dir) != 0) {
+    if (ss_make_dirs(dir) != 0) {
         if (warning)
             snprintf(warning, wn, "%s: cannot create the table cache folder: %s", dir, strerror(errno));
     } else if (ss_fast_filter_save(*out, path, &se) != SS_OK) {
