@@ -30,7 +30,9 @@ static void bake_usage(FILE *out)
             "  IN                  environment (default: the built-in procedural sky)\n"
             "  -o DIR              output folder (created if missing)\n"
             "  --size N            GGX cube face size (default: 256 for the built-in sky, else the\n"
-            "                      source face size capped at 256)\n"
+            "                      source face size, for an equirect of width W the power of two\n"
+            "                      nearest W/4, capped at 256; an equirect is integrated on a cube\n"
+            "                      at its own detail, about W/2)\n"
             "  --charlie-size N    Charlie cube face size (default min(size, 32): the exact-sum\n"
             "                      method's cost grows with out x source texels; sheen lobes are wide)\n"
             "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
@@ -322,6 +324,9 @@ int cmd_bake(int argc, char **argv)
     ss_sh sh;
     ss_sh_meta shm = {.irradiance = 1, .window = SS_SH_WINDOW_AUTO};
 
+    /* From here a SIGINT / SIGTERM cancels (the filters poll it; a load in progress finishes
+     * first) instead of killing. */
+    cli_signals_install();
     /* 1. source */
     progress_phase(&pg, 0, in ? "load" : "built-in sky");
     if (in) {
@@ -329,9 +334,14 @@ int cmd_bake(int argc, char **argv)
         ss_load_options_default(&lopt);
         cli_apply_limits(&lopt.limits);
         lopt.rotate_deg = rotate;
-        st = ss_load_environment(in, &lopt, &src, NULL, &err);
-        if (st == SS_OK && size <= 0)
-            size = src.size < 256 ? src.size : 256;
+        lopt.face_size = SS_FACE_SIZE_DETAIL; /* an equirect is integrated at its own detail (W/2) */
+        ss_load_report rep;
+        st = ss_load_environment(in, &lopt, &src, &rep, &err);
+        if (st == SS_OK && size <= 0) {
+            /* the output as before: an equirect's W/4, a cube's own, capped at 256 */
+            size = rep.layout == SS_LAYOUT_EQUIRECT ? ss_equirect_face_size(rep.source_width, 0) : src.size;
+            size = size < 256 ? size : 256;
+        }
     } else {
         if (size <= 0)
             size = 256;
@@ -369,7 +379,6 @@ int cmd_bake(int argc, char **argv)
     ss_prefilter_options po;
     ss_prefilter_options_default(&po);
     po.threads = threads;
-    cli_signals_install();
     po.cancel = cli_cancel_flag();
     po.progress = progress_cb;
     po.progress_user = &pg;
