@@ -1,4 +1,4 @@
-/* splitsum/fastfilter.h - real-time GGX prefiltering of a probe into caller-provided memory.
+/* splitsum/fastfilter.h - real-time GGX / Charlie / Lambert prefiltering of a probe into caller-provided memory.
  *
  * A context is built once per (source size, output size, levels, mapping): it precomputes, for
  * every output texel of every level, a sparse set of weights over the source pyramid (an
@@ -14,7 +14,8 @@
  *
  * Conventions are those of cubemap.h (faces, orientation) and prefilter.h (mappings, Karis
  * weighting D(h) (n.l) with n = v = r): the result approximates ss_reference's. Level 0 is the
- * source itself (or its exact area average when the source is larger). GGX only.
+ * source itself (or its exact area average when the source is larger) for GGX; Charlie (whose
+ * level 0 is its alpha floor's horizon band) and Lambert filter every level.
  *
  * Thread safety: a context holds the pyramid of the probe being filtered, so one filtering is
  * in flight per context at a time; use one context per concurrent probe. Contexts share no
@@ -47,6 +48,10 @@ typedef struct ss_fast_filter_desc {
     int threads;       /* for building the tables: <= 0 all CPUs */
     const ss_executor *executor; /* or an engine's job system for the set-up */
     volatile const int *cancel;  /* polled during the set-up: nonzero stops it (SS_ERR_INTERRUPTED) */
+    ss_lobe lobe;      /* GGX (0, the default), Charlie or Lambert (the irradiance cube: every level
+                          filtered, not only those of r > 0) */
+    ss_weight weight;  /* karis (0, the default); hdrp for Charlie and Lambert, whose kernels it
+                          leaves as they are (texel_sum.c); GGX with hdrp is not supported */
     int portable;      /* 1: the portable gather even where the CPU has AVX2 + FMA (x86-64), which
                           is picked otherwise; the two differ by float rounding (~1e-7) */
 } ss_fast_filter_desc;
@@ -66,7 +71,8 @@ void ss_fast_filter_desc_default(ss_fast_filter_desc *d, int size);
 ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **out, ss_error *err);
 void ss_fast_filter_destroy(ss_fast_filter *f);
 
-/* 1 when f was built for d's sizes, levels, mapping and tolerance (what its tables depend on). */
+/* 1 when f was built for d's sizes, levels, mapping, tolerance, lobe and weight (what its tables
+ * depend on). */
 int ss_fast_filter_matches(const ss_fast_filter *f, const ss_fast_filter_desc *d);
 
 /* Bytes the context holds (tables + pyramid), and the weights it stores. */

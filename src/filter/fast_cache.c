@@ -8,9 +8,9 @@
  * is stale, not misread). It is mapped, and the context uses the arrays in place:
  *   header   "splitsum-fast\0\0\0", u32 0x01020304, u32 SS_FAST_CACHE_REVISION,
  *            char[24] the build's key (SS_FAST_CACHE_KEY: a hash of the sources that build the
- *            tables), i32 source_size size levels mapping plevels, f64 tolerance scale,
+ *            tables), i32 source_size size levels mapping plevels lobe weight (pad), f64 tolerance scale,
  *            u64 payload bytes, u64 payload checksum
- *   payload  pyramid: om per level, geo, lev0; perm; per level >= 1: u32 has_table, then
+ *   payload  pyramid: om per level, geo, lev0; perm; per level: u32 has_table, then
  *            f32 k1, u64 n, start (w^2 + 1), split (w^2), idx (n), s (n), inv_den (w^2)
  * Nothing in the file is trusted: the header must match the description and the build, the
  * checksum the payload, and every offset and index must be in range before the context is
@@ -30,14 +30,14 @@
 #include "io/formats.h"
 
 /* Bumped with any change of the file's layout. */
-#define SS_FAST_CACHE_REVISION 1u
+#define SS_FAST_CACHE_REVISION 2u /* 2: lobe and weight; a table for level 0 (Charlie, Lambert) */
 #define MAGIC "splitsum-fast\0\0"
 
 typedef struct header {
     char magic[16];
     uint32_t order, revision;
     char key[24];
-    int32_t source_size, size, levels, mapping, plevels, pad;
+    int32_t source_size, size, levels, mapping, plevels, lobe, weight, pad;
     double tolerance;
     uint64_t payload, checksum;
 } header;
@@ -124,7 +124,7 @@ static int walk(ss_fast_filter *f, transfer_fn io, void *ctx, uint32_t *has, flo
         !io(ctx, (void **)&f->pyr.lev0, f->pyr.nlev0 * sizeof(float), 0) ||
         !io(ctx, (void **)&f->perm, f->pyr.off[f->plevels] * 8 * sizeof(uint32_t), 0))
         return 0;
-    for (int l = 1; l < f->levels; l++) {
+    for (int l = 0; l < f->levels; l++) {
         ss_fast_level *lv = &f->lv[l];
         size_t tex = (size_t)lv->w * lv->w;
         void *ph = &has[l], *pk = &k1[l], *pn = &n[l];
@@ -194,6 +194,7 @@ static void fill_header(header *h, const ss_fast_filter_desc *d, int levels, int
     snprintf(h->key, sizeof h->key, "%s", SS_FAST_CACHE_KEY);
     h->source_size = d->source_size, h->size = d->size, h->levels = levels, h->mapping = (int32_t)d->mapping;
     h->plevels = plevels;
+    h->lobe = (int32_t)d->lobe, h->weight = (int32_t)d->weight;
     h->tolerance = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
 }
 
@@ -201,7 +202,8 @@ int ss_fast_filter_cache_name(const ss_fast_filter_desc *d, char *buf, size_t n)
 {
     int levels = d->levels ? d->levels : ss_full_chain_levels(d->size);
     double tol = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
-    int len = snprintf(buf, n, "ggx-%d-from-%d-%dl-%s-t%g-%s.sstables", d->size, d->source_size, levels,
+    int len = snprintf(buf, n, "%s%s-%d-from-%d-%dl-%s-t%g-%s.sstables", ss_lobe_name(d->lobe),
+                       d->weight == SS_WEIGHT_HDRP ? "_hdrp" : "", d->size, d->source_size, levels,
                        ss_mapping_name(d->mapping), tol, SS_FAST_CACHE_KEY);
     return len >= 0 && (size_t)len < n ? len : -1;
 }
@@ -212,7 +214,7 @@ ss_status ss_fast_filter_save(const ss_fast_filter *cf, const char *path, ss_err
     uint32_t has[SS_MAX_LEVELS] = {0};
     float k1[SS_MAX_LEVELS] = {0};
     uint64_t n[SS_MAX_LEVELS] = {0};
-    for (int l = 1; l < f->levels; l++)
+    for (int l = 0; l < f->levels; l++)
         if (f->lv[l].start) {
             has[l] = 1, k1[l] = f->lv[l].k1;
             n[l] = f->lv[l].start[(size_t)f->lv[l].w * f->lv[l].w];
@@ -250,7 +252,7 @@ static int tables_valid(const ss_fast_filter *f, const uint64_t *n)
             if (v % 4 || v / 4 >= (k < n0 ? n0 : nu))
                 return 0;
         }
-    for (int l = 1; l < f->levels; l++) {
+    for (int l = 0; l < f->levels; l++) {
         const ss_fast_level *lv = &f->lv[l];
         if (!lv->start)
             continue;
@@ -302,7 +304,8 @@ ss_status ss_fast_filter_load(const ss_fast_filter_desc *d, const char *path, ss
     else if (h.order != want.order || h.revision != want.revision || memcmp(h.key, want.key, sizeof h.key) != 0)
         st = ss_error_set(err, SS_ERR_FORMAT, "%s: stale table cache (written by another build of splitsum)", path);
     else if (h.source_size != want.source_size || h.size != want.size || h.levels != want.levels ||
-             h.mapping != want.mapping || h.tolerance != want.tolerance)
+             h.mapping != want.mapping || h.tolerance != want.tolerance || h.lobe != want.lobe ||
+             h.weight != want.weight)
         st = ss_error_set(err, SS_ERR_FORMAT, "%s: the table cache is for other parameters", path);
     ss_fast_filter *f = NULL;
     if (st == SS_OK && (st = ss_fast_context_begin(d, h.plevels, &f, err)) != SS_OK)
@@ -332,7 +335,7 @@ ss_status ss_fast_filter_load(const ss_fast_filter_desc *d, const char *path, ss
         ss_fast_filter_destroy(f);
         return st;
     }
-    for (int l = 1; l < f->levels; l++)
+    for (int l = 0; l < f->levels; l++)
         f->lv[l].k1 = k1[l];
     ss_fast_context_finish(f);
     *out = f;

@@ -107,6 +107,11 @@ static ss_status check_desc(const ss_fast_filter_desc *d, int *shift, ss_error *
     if ((unsigned long long)d->source_size * (unsigned long long)d->source_size * 32ULL > UINT32_MAX)
         return ss_error_set(err, SS_ERR_LIMIT, "fast filter: a source of face width %d is too large (at most 8192)",
                             d->source_size);
+    if ((int)d->lobe < SS_LOBE_GGX || (int)d->lobe > SS_LOBE_LAMBERT || (int)d->weight < SS_WEIGHT_KARIS ||
+        (int)d->weight > SS_WEIGHT_HDRP)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: invalid lobe or weight");
+    if (d->lobe == SS_LOBE_GGX && d->weight != SS_WEIGHT_KARIS)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: GGX supports the karis weighting only");
     int full = ss_full_chain_levels(d->size);
     if (d->levels < 0 || d->levels > full)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: %d levels (a %d cube has at most %d)", d->levels,
@@ -156,7 +161,16 @@ ss_status ss_fast_context_begin(const ss_fast_filter_desc *d, int plevels, ss_fa
         ss_fast_level *lv = &f->lv[l];
         lv->w = ss_level_size(d->size, l);
         lv->roughness = ss_level_roughness(d->mapping, l, f->levels);
-        lv->alpha = l > 0 ? ss_lobe_alpha(lv->roughness) : 0.0;
+        /* alpha 0: the level is a copy (GGX's mirror). Lambert ignores alpha: 1 marks its
+         * level as filtered. */
+        lv->alpha = d->lobe == SS_LOBE_LAMBERT ? 1.0
+                    : d->lobe == SS_LOBE_CHARLIE ? ss_lobe_alpha_for(SS_LOBE_CHARLIE, lv->roughness)
+                    : l > 0                      ? ss_lobe_alpha(lv->roughness)
+                                                 : 0.0;
+        ss_kernel k;
+        ss_kernel_init(&k, d->lobe, d->weight, lv->alpha);
+        lv->kind = k.kind;
+        lv->k1 = k.kind == 2 ? 0.0f : k.k1; /* Lambert: the ramp kernel with p = 0 */
     }
     if ((st = build_jobs(f, err)) != SS_OK)
         goto fail;
@@ -176,7 +190,7 @@ void ss_fast_context_finish(ss_fast_filter *f)
     size_t nodes = f->pyr.off[f->plevels];
     f->bytes = f->pyr.bytes + nodes * 8 * sizeof(uint32_t);
     f->weights = 0;
-    for (int l = 1; l < f->levels; l++) {
+    for (int l = 0; l < f->levels; l++) {
         const ss_fast_level *lv = &f->lv[l];
         if (!lv->start)
             continue;
@@ -232,11 +246,11 @@ ss_status ss_fast_filter_create(const ss_fast_filter_desc *d, ss_fast_filter **o
     for (int face = 0; face < 6; face++)
         build_perm(f, face);
     double scale = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
-    for (int l = 1; l < f->levels; l++) {
+    for (int l = 0; l < f->levels; l++) {
         ss_fast_level *lv = &f->lv[l];
         if (lv->alpha <= 0)
             continue; /* a mirror: the pyramid's area average (copy_band) */
-        st = ss_fast_table_build(lv, &tree, f->pyr.off, gnode, scale, d->threads, d->executor, d->cancel, err);
+        st = ss_fast_table_build(lv, d->lobe, d->weight, &tree, f->pyr.off, gnode, scale, d->threads, d->executor, d->cancel, err);
         if (st != SS_OK)
             goto fail;
     }
@@ -293,7 +307,7 @@ int ss_fast_filter_matches(const ss_fast_filter *f, const ss_fast_filter_desc *d
     double tb = d->tolerance > 0 ? d->tolerance : SS_FAST_FILTER_TOLERANCE;
     int levels = d->levels ? d->levels : ss_full_chain_levels(d->size);
     return f->d.source_size == d->source_size && f->d.size == d->size && f->levels == levels &&
-           f->d.mapping == d->mapping && ta == tb;
+           f->d.mapping == d->mapping && ta == tb && f->d.lobe == d->lobe && f->d.weight == d->weight;
 }
 
 size_t ss_fast_filter_bytes(const ss_fast_filter *f) { return f->bytes; }
@@ -368,8 +382,10 @@ static void run_band(const ss_fast_filter *f, const ss_cubemap *src, ss_cubemap 
     /* Level-0 entries read the probe itself: stage 0 need not copy it (-4-5 % at 128). */
     ss_fast_src s = f->src;
     s.lev0 = src->level[0];
+    /* The SIMD gathers are GGX's; the other kernels take the portable one (a per-level choice). */
+    ss_fast_gather_fn gather = lv->kind == 1 ? f->gather : ss_fast_gather_row;
     for (int y = jb->y0; y < jb->y1; y++)
-        f->gather(&s, lv, y, faces);
+        gather(&s, lv, y, faces);
 }
 
 void ss_fast_filter_run_job(ss_fast_filter *f, const ss_cubemap *src, ss_cubemap *out, int stage, int j)

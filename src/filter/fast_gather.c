@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "fast_gather.h"
+#include "kernel_node.h"
 
 typedef float v4f __attribute__((vector_size(16)));
 typedef float v8f __attribute__((vector_size(32)));
@@ -52,7 +53,11 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
         }
         memcpy(&sw, lv->s + e, sizeof sw);
         v8f wt;
-        ggx_node_weight8(k1, &e8, &m, &q, &wt);
+        if (lv->kind == 1)
+            ggx_node_weight8(k1, &e8, &m, &q, &wt);
+        else
+            for (int i = 0; i < 8; i++) /* Charlie, Lambert: ss_fast_node_weight_ramp in float */
+                wt[i] = ss_charlie_node_weight(k1, e8[i], m[i]);
         wt *= sw;
         for (int i = 0; i < 8; i++) {
             v4f L;

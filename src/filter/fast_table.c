@@ -30,6 +30,9 @@
  * 2: 0.77 % (blender_studio) / 4.6 / 0.88 M. KAPPA 0.2 instead of 0.05: seams of 13-15 (big
  * nodes across the horizon, where W ends). With the isotropic term alone, EPS 1.5 and SHARE 0.05
  * were needed for 0.18 %. */
+/* Charlie's and Lambert's tolerances relative to GGX's (measured: docs/fast.md). */
+#define CHARLIE_EPS 1.0
+#define LAMBERT_EPS 1.0
 #define KAPPA 0.05
 #define EPS 2.0
 #define SHARE 0.5
@@ -77,6 +80,7 @@ typedef struct table_ctx {
     ss_kernel k;
     ss_variation var;
     double eps, floor_w, w0, share_tol;
+    double peak; /* the angle where W is largest (GGX, Lambert: the axis; Charlie: near the horizon) */
     int w;
     entries *rows;    /* one list per job */
     volatile const int *cancel;
@@ -108,7 +112,8 @@ static double node_weight(const table_ctx *c, int p, int f, int x, int y, size_t
         const uint32_t *n = c->gnode + SS_FAST_GNODE * ((size_t)gi / 4);
         float om;
         memcpy(&om, n, sizeof om); /* the flux of a constant 1: the summed solid angle */
-        return ss_fast_node_weight(c->k.k1, d, n) * om;
+        double w = c->k.kind == 1 ? ss_fast_node_weight(c->k.k1, d, n) : ss_fast_node_weight_ramp(c->k.k1, d, n);
+        return w * om;
     }
     double ex = d[0] - L->ox[i], ey = d[1] - L->oy[i], ez = d[2] - L->oz[i], e = ex * ex + ey * ey + ez * ez;
     int s = subdivision(c, L->om[i], e);
@@ -149,7 +154,10 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         /* The node's share of the lobe times its squared relative variation:
                          * its error once the gradient term removes the first order. */
                         double rv = v * ss_variation_max(c->var.grel, lo, hi);
-                        double r3 = ss_kernel_at_angle(&c->k, lo > 0 ? lo : 0) * L->om[i] * rv * rv / c->share_tol;
+                        double at = c->peak < lo ? lo : c->peak > hi ? hi : c->peak; /* W's largest */
+                        double r3 = ss_kernel_at_angle(&c->k, at > 0 ? at : 0) * L->om[i] * rv * rv / c->share_tol;
+                        if (!(rv < INFINITY))
+                            r3 = INFINITY; /* Charlie's axis, where W = 0 and W'/W is unbounded: 0 inf */
                         double r = r1 < r2 ? r1 : r2;
                         r = r < r3 ? r : r3;
                         keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
@@ -366,8 +374,8 @@ static void assemble_job(void *vctx, int y)
     }
 }
 
-ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode,
-                              double scale, int threads, const ss_executor *ex, volatile const int *cancel,
+ss_status ss_fast_table_build(ss_fast_level *lv, ss_lobe lobe, ss_weight weight, const ss_tree *t,
+                              const size_t *off, const uint32_t *gnode, double scale, int threads, const ss_executor *ex, volatile const int *cancel,
                               ss_error *err)
 {
     table_ctx *c = calloc(1, sizeof *c);
@@ -384,11 +392,18 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
     c->off = off;
     c->gnode = gnode;
     c->w = w;
-    c->eps = EPS * scale;
-    ss_kernel_init(&c->k, SS_LOBE_GGX, SS_WEIGHT_KARIS, lv->alpha);
-    lv->k1 = c->k.k1;
-    ss_variation_build(&c->var, &c->k, 0);
+    ss_kernel_init(&c->k, lobe, weight, lv->alpha);
+    c->eps = EPS * scale * (lobe == SS_LOBE_CHARLIE ? CHARLIE_EPS : lobe == SS_LOBE_LAMBERT ? LAMBERT_EPS : 1.0);
+    /* Charlie's weight peaks at the horizon, where n.l ends it: the node weight integrates
+     * that kink (the ramp, fast_table.h), so the cut needs only W / (n.l) to be smooth across a
+     * node (method_convolve.c does the same). */
+    ss_variation_build(&c->var, &c->k, lobe == SS_LOBE_CHARLIE);
     c->floor_w = KAPPA * c->var.mean;
+    /* The kernels are unimodal in psi: the largest W over a node's range is at the peak clamped
+     * to the range (a grid of 4096 steps locates it well within any node's width). */
+    for (int j = 1, best = 0; j <= 4096; j++)
+        if (ss_kernel_at_angle(&c->k, j * HALF_PI / 4096) > ss_kernel_at_angle(&c->k, best * HALF_PI / 4096))
+            best = j, c->peak = j * HALF_PI / 4096;
     c->w0 = ss_kernel_eval(&c->k, 0.0);
     c->share_tol = SHARE * scale * 2.0 * M_PI * c->var.mean;
     c->cancel = cancel;

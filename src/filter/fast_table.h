@@ -76,6 +76,19 @@ static inline double ss_fast_node_weight(float k1, const double d[3], const uint
     return c > 0 && w > 0 ? w : 0.0;
 }
 
+/* The node weight of the other kernels (Charlie, W = c (e/2)^p; Lambert, p = 0): the isotropic
+ * second-order term with the horizon ramp (texel_sum.h's ss_charlie_node_weight_d, which
+ * method_convolve.c's nodes use), at the node's flux centroid with its flux second moment m.
+ * The ramp integrates the kink of max(c, 0) over a node that straddles the horizon, where
+ * Charlie's weight peaks; the traceless part of T is left out (as convolve does). */
+static inline double ss_fast_node_weight_ramp(float p, const double d[3], const uint32_t *n)
+{
+    float v[6];
+    memcpy(v, n, sizeof v);
+    double r[3] = {d[0] - v[3], d[1] - v[4], d[2] - v[5]}, e = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    return ss_charlie_node_weight_d(p, e, ss_bf16_hi(n[6]));
+}
+
 typedef struct ss_fast_level {
     int w;           /* face width of the output level */
     double roughness, alpha;
@@ -89,6 +102,10 @@ typedef struct ss_fast_level {
                         gathers address all three without arithmetic. */
     float *s;
     float *inv_den;  /* w * w */
+    int kind;        /* ss_kernel's: 1 GGX karis (k1 above, ss_fast_node_weight); otherwise the
+                        kernel W = c (e/2)^k1 with its horizon ramp (ss_fast_node_weight_ramp):
+                        3 Charlie (k1 = 1 / (2 alpha)), 2 Lambert (k1 = 0). Appended, so readers
+                        of the GGX fields keep their layout. */
 } ss_fast_level;
 
 /* Index of texel (face, x, y) of pyramid level p: off[p] + (face * w + y) * w + x. */
@@ -97,12 +114,12 @@ static inline uint32_t ss_fast_pyramid_index(const size_t *off, int p, int w, in
     return (uint32_t)(off[p] + ((size_t)face * w + y) * w + x);
 }
 
-/* Builds lv's table (lv->w, lv->alpha set) over the geometry of tree t, whose level offsets
+/* Builds lv's table (lv->w, lv->alpha, lv->k1 and lv->kind set) for the lobe and weight over the geometry of tree t, whose level offsets
  * are off; gnode: the gather records of a constant source's pyramid, for the normalisation.
  * scale multiplies the cut's tolerances (1 = the measured default). Jobs go through ex /
  * threads; a nonzero *cancel stops the build with SS_ERR_INTERRUPTED. */
-ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode,
-                              double scale, int threads, const ss_executor *ex, volatile const int *cancel,
+ss_status ss_fast_table_build(ss_fast_level *lv, ss_lobe lobe, ss_weight weight, const ss_tree *t,
+                              const size_t *off, const uint32_t *gnode, double scale, int threads, const ss_executor *ex, volatile const int *cancel,
                               ss_error *err);
 void ss_fast_table_free(ss_fast_level *lv);
 

@@ -150,13 +150,18 @@ static void copy_unfiltered(const ss_cubemap *src, ss_cubemap *out, int level)
             }
 }
 
-/* The default method is the fast one where it applies and was measured (docs/fast.md): GGX with
- * karis weighting, outputs up to 256 (its tables grow 4.5x per doubling: 512 takes ~45 M
- * weights). Elsewhere: convolve. */
+/* The fast method supports GGX with karis weighting, Charlie and Lambert (any weight: theirs
+ * does not change their kernels). */
+static int fast_supports(const ss_prefilter_options *opt)
+{
+    return opt->lobe != SS_LOBE_GGX || opt->weight == SS_WEIGHT_KARIS;
+}
+
+/* The default method is the fast one where it applies and was measured (docs/fast.md): outputs
+ * up to 256 (its tables grow 4.5x per doubling: 512 takes ~45 M weights). Elsewhere: convolve. */
 static int fast_applies(const ss_prefilter_options *opt, int size)
 {
-    return opt->lobe == SS_LOBE_GGX && opt->weight == SS_WEIGHT_KARIS && opt->pyramid == SS_PYRAMID_SOLID_ANGLE &&
-           size <= 256;
+    return fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE && size <= 256;
 }
 
 /* The fast method's tables take the output times a power of two, or any source whose exact
@@ -197,9 +202,9 @@ static ss_status fast_source(const ss_cubemap *src, int size, ss_cubemap *tmp, c
 static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt, int size, int levels,
                           ss_cubemap *out, ss_error *err)
 {
-    if (opt->lobe != SS_LOBE_GGX || opt->weight != SS_WEIGHT_KARIS)
-        return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast supports the GGX lobe with karis weighting "
-                                                     "only (use --method default)");
+    if (!fast_supports(opt))
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast supports GGX with karis weighting, "
+                                                     "Charlie and Lambert (use --method convolve)");
     ss_cubemap resampled;
     const ss_cubemap *use;
     ss_status st = fast_source(src, size, &resampled, &use, err);
@@ -211,6 +216,8 @@ static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt
     d.source_size = src->size;
     d.levels = levels;
     d.mapping = opt->mapping;
+    d.lobe = opt->lobe;
+    d.weight = opt->weight;
     d.tolerance = opt->tolerance;
     d.threads = opt->threads;
     d.executor = opt->executor;

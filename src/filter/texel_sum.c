@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kernel_node.h"
 #include "lobe.h"
 
 /* Charlie's sin(theta_h)^(1/a) underflows to 0 everywhere in double below a ~ 5e-4 (the whole
@@ -287,137 +288,19 @@ static inline float node_weight_lambert(float e, float m)
     return 0.5f * (w + fabsf(w));
 }
 
-static inline float bits_to_float(int32_t i)
-{
-    float f;
-    memcpy(&f, &i, sizeof f);
-    return f;
-}
-
-static inline int32_t float_to_bits(float f)
-{
-    int32_t i;
-    memcpy(&i, &f, sizeof i);
-    return i;
-}
-
-/* cond ? a : b as a bit mask: gcc's if-conversion gives up on the Charlie loop's many float
- * selects (measured, gcc 12: "control flow in loop"), a mask it vectorises. */
-static inline float pick(int cond, float a, float b)
-{
-    int32_t mask = -(int32_t)(cond != 0);
-    return bits_to_float((float_to_bits(a) & mask) | (float_to_bits(b) & ~mask));
-}
-
-/* log(x) for normal x > 0 in float lanes, without a library call so that the Charlie loops
- * vectorise: x = m 2^k with m in [sqrt(1/2), sqrt(2)), log(1 + f) = f - f^2/2 + f^3 P(f), the
- * minimax polynomial and the split ln 2 = 0.693359375 - 2.12194440e-4 of Cephes' logf
- * (S. L. Moshier, Cephes Math Library). Measured against double log: <= 2 float ulps
- * (tests/test_lobes.c). */
-static inline float fast_logf(float x)
-{
-    int32_t ix = float_to_bits(x);
-    int32_t k = ((ix >> 23) & 0xff) - 126;
-    float m = bits_to_float((ix & 0x007fffff) | 0x3f000000); /* in [1/2, 1) */
-    int32_t lo = m < 0.70710678f;
-    k -= lo;
-    float f = pick(lo, m + m, m) - 1.0f, z = f * f, fk = (float)k;
-    float y = 7.0376836292e-2f;
-    y = y * f - 1.1514610310e-1f;
-    y = y * f + 1.1676998740e-1f;
-    y = y * f - 1.2420140846e-1f;
-    y = y * f + 1.4249322787e-1f;
-    y = y * f - 1.6668057665e-1f;
-    y = y * f + 2.0000714765e-1f;
-    y = y * f - 2.4999993993e-1f;
-    y = y * f + 3.3333331174e-1f;
-    y = y * f * z;
-    y += -2.12194440e-4f * fk;
-    y += -0.5f * z;
-    return f + y + 0.693359375f * fk;
-}
-
-/* exp(t) for t in [-87, 0] in float lanes: t = n ln 2 + r, |r| <= ln 2 / 2, exp(r) by Cephes'
- * expf polynomial, 2^n from the exponent bits. */
-static inline float fast_expf(float t)
-{
-    int32_t n = (int32_t)(t * 1.44269504089f + 128.5f) - 128; /* round(t / ln 2); t + ... > 0 */
-    float fn = (float)n;
-    float r = t - 0.693359375f * fn + 2.12194440e-4f * fn, z = r * r;
-    float y = 1.9875691500e-4f;
-    y = y * r + 1.3981999507e-3f;
-    y = y * r + 8.3334519073e-3f;
-    y = y * r + 4.1665795894e-2f;
-    y = y * r + 1.6666665459e-1f;
-    y = y * r + 5.0000001201e-1f;
-    y = y * z + r + 1.0f;
-    return y * bits_to_float((n + 127) << 23);
-}
-
-/* sqrt(x) for normal x > 0 in float lanes (sqrtf sets errno, which keeps gcc from vectorising
- * it): the classic bit-level guess of 1/sqrt(x) and three Newton steps (relative error < 1e-6;
- * it only sets a smoothing width below). */
-static inline float fast_sqrtf(float x)
-{
-    float r = bits_to_float(0x5f3759df - (float_to_bits(x) >> 1));
-    for (int i = 0; i < 3; i++)
-        r = r * (1.5f - 0.5f * x * r * r);
-    return x * r;
-}
-
-/* Charlie W = c g, g = (e/2)^p = sin^2(theta_h)^(1/(2 alpha)) (Estevez & Kulla 2017, up to the
- * constant of ss_lobe_weight), as exp(p log(e/2)) with the exponent clamped at -80 as
- * ss_lobe_weight does. With W_e = g (p c / e - 1/2) and W_ee = g p (p c - 1 - e/2) / e^2,
- *     Lap W = g ((4 p / e) ((1 - e/4)(p c - 1 - e/2) + c^2) - 2 c),
- * the same second-order node term as GGX's. Unlike GGX's, Charlie's W is not smooth at its axis
- * when p < 2 (alpha > 1/4: W ~ theta^(2p), Lap W ~ theta^(2p - 2)), where a node that nearly
- * contains the axis would get an unbounded term: the term is clamped to [-W, W], which leaves
- * it untouched wherever the expansion holds (it is a small fraction of W there) and bounds the
- * few nodes next to the axis, whose weight W ~ theta^(2p) is small anyway. 0 on the axis itself
- * (e = 0, where D_c = 0) and for nodes wholly below the horizon (g is taken as its horizon
- * value 1 for the part of a straddling node below it). Against texel integrals by subdivided
- * quadrature the term with the horizon ramp cut the reference's error 6-8x (docs/prefilter.md). */
-#if defined(__GNUC__)
-__attribute__((always_inline))
-#endif
-static inline float node_weight_charlie(float p, float e, float m)
-{
-    float c = 1.0f - 0.5f * e;
-    float es = pick(e > 1e-20f, e, 1e-20f);
-    float t = p * fast_logf(0.5f * es);
-    t = pick(t > -80.0f, t, -80.0f);
-    t = pick(t < 0.0f, t, 0.0f);
-    float g = fast_expf(t);
-    float h = 0.25f * m * ((4.0f * p / es) * ((1.0f - 0.25f * e) * (p * c - 1.0f - 0.5f * e) + c * c) - 2.0f * c);
-    /* The horizon: c spreads over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2), and the
-     * kink of max(c, 0) there is convex while the lobe just above it is concave: the mean of
-     * max(c, 0) over that range, R = a rho^2 (rho: the part of the range above the horizon),
-     * and the Laplacian term for the part above, rho^2 h. */
-    float s2 = 1.0f - c * c;
-    float a = fast_sqrtf(1.5f * m * pick(s2 > 0.0f, s2, 0.0f) + 1e-30f);
-    float rho = 0.5f * (c + a) / a;
-    rho = pick(rho < 1.0f, rho, 1.0f);
-    rho = pick(rho > 0.0f, rho, 0.0f);
-    float cm = pick(c < a, a * rho * rho, c);
-    cm = pick(e > 0.0f, cm, 0.0f);
-    h *= rho * rho;
-    h = pick(h < cm, h, cm);
-    h = pick(h > -cm, h, -cm);
-    return g * (cm + h);
-}
-
 /* Loops specialised per kernel, without branches, so gcc vectorises them. */
 #define NODE_WEIGHT(kind, k1, e, m)                                                                          \
-    ((kind) == 1 ? ss_ggx_node_weight(k1, e, m) : (kind) == 3 ? node_weight_charlie(k1, e, m)                  \
+    ((kind) == 1 ? ss_ggx_node_weight(k1, e, m) : (kind) == 3 ? ss_charlie_node_weight(k1, e, m)                  \
                                                            : node_weight_lambert(e, m))
 
-/* node_weight_charlie in double */
-static double node_weight_charlie_d(double p, double e, double m)
+/* ss_charlie_node_weight in double (texel_sum.h) */
+double ss_charlie_node_weight_d(double p, double e, double m)
 {
-    if (!(e > 0.0))
+    if (!(e > 0.0) && p > 0.0)
         return 0.0;
-    double c = 1.0 - 0.5 * e, t = fmin(0.0, fmax(-80.0, p * log(0.5 * e))), g = exp(t);
-    double h = 0.25 * m * ((4.0 * p / e) * ((1.0 - 0.25 * e) * (p * c - 1.0 - 0.5 * e) + c * c) - 2.0 * c);
+    e = e > 0.0 ? e : 0.0;
+    double c = 1.0 - 0.5 * e, t = p > 0.0 ? fmin(0.0, fmax(-80.0, p * log(0.5 * e))) : 0.0, g = exp(t);
+    double h = 0.25 * m * ((p > 0.0 ? (4.0 * p / e) * ((1.0 - 0.25 * e) * (p * c - 1.0 - 0.5 * e) + c * c) : 0.0) - 2.0 * c);
     double a = sqrt(1.5 * m * fmax(0.0, 1.0 - c * c)) + 1e-30, rho = fmax(0.0, fmin(1.0, 0.5 * (c + a) / a));
     double cm = c < a ? a * rho * rho : c;
     h *= rho * rho;
@@ -429,7 +312,7 @@ static double node_weight_charlie_d(double p, double e, double m)
 double ss_kernel_eval_node(const ss_kernel *k, double e, double m)
 {
     if (k->kind == 3)
-        return node_weight_charlie_d(k->k1, e, m);
+        return ss_charlie_node_weight_d(k->k1, e, m);
     double c = 1.0 - 0.5 * e;
     if (c <= 0.0)
         return 0.0;
@@ -474,7 +357,7 @@ SS_INLINE static void accumulate_fast(int kind, float k1, const float *restrict 
         if (kind == 1) {
             TEXEL_LOOP(ss_ggx_node_weight(k1, e, m))
         } else if (kind == 3) {
-            TEXEL_LOOP(node_weight_charlie(k1, e, m))
+            TEXEL_LOOP(ss_charlie_node_weight(k1, e, m))
         } else {
             TEXEL_LOOP(node_weight_lambert(e, m))
         }
@@ -581,7 +464,7 @@ SS_INLINE static void accumulate_nodes_fast(int kind, float k1, const float *con
         if (kind == 1) {
             NODE_LOOP(ss_ggx_node_weight(k1, e, m))
         } else if (kind == 3) {
-            NODE_LOOP(node_weight_charlie(k1, e, m))
+            NODE_LOOP(ss_charlie_node_weight(k1, e, m))
         } else {
             NODE_LOOP(node_weight_lambert(e, m))
         }

@@ -55,6 +55,11 @@ double ss_kernel_eval(const ss_kernel *k, double e);
  * fast kernels only, else plain W). */
 double ss_kernel_eval_node(const ss_kernel *k, double e, double m);
 
+/* Charlie's node weight W + (m / 4) Lap W for W = c (e/2)^p with the horizon ramp and the
+ * axis clamp (kernel_node.h's float form, ss_charlie_node_weight), in double; p = 0 is Lambert
+ * W = max(c, 0) with the same ramp. */
+double ss_charlie_node_weight_d(double p, double e, double m);
+
 /* GGX karis W + (m / 4) Lap W at e for W = c / (1 + k1 e)^2 (ss_kernel_eval_node's fast path)
  * in float, clamped at 0, for the vectorised inner loops. For a zonal W(c), c = 1 - e/2:
  * Lap W = (1 - c^2) W_cc - 2 c W_c = 4 e (1 - e/4) W_ee + 4 c W_e; with u = 1 + k1 e,
