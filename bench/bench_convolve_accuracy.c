@@ -44,6 +44,8 @@ static int time_fast(const ss_cubemap *src, const ss_prefilter_options *opt, int
     d.source_size = src->size;
     d.levels = levels;
     d.mapping = opt->mapping;
+    d.lobe = opt->lobe;
+    d.weight = opt->weight;
     d.tolerance = opt->tolerance;
     d.threads = opt->threads;
     ss_fast_filter *f;

@@ -174,6 +174,27 @@ int main(void)
     CHECK(ss_fast_filter_create_cached(&d, NULL, &c1, &r, NULL, 0, &err) == SS_OK && r == SS_FAST_CACHE_OFF);
     ss_fast_filter_destroy(c1);
 
+    /* A Charlie context (a table for every level, level 0 included): its own name, read back
+     * the same, and refused for GGX's description. */
+    ss_fast_filter_desc dc = d;
+    dc.lobe = SS_LOBE_CHARLIE;
+    char cname[256];
+    CHECK(ss_fast_filter_cache_name(&dc, cname, sizeof cname) > 0 && strcmp(cname, name) != 0 &&
+          strncmp(cname, "charlie-", 8) == 0);
+    ss_fast_filter *cb = NULL, *cr = NULL;
+    CHECK(ss_fast_filter_create(&dc, &cb, &err) == SS_OK);
+    if (cb) {
+        CHECK(ss_fast_filter_save(cb, path, &err) == SS_OK);
+        CHECK_MSG(ss_fast_filter_load(&dc, path, &cr, &err) == SS_OK, "%s", err.message);
+        if (cr) {
+            CHECK(ss_fast_filter_weights(cr) == ss_fast_filter_weights(cb));
+            CHECK_MSG(filter_equal(cb, cr, &src, 16), "the cached Charlie context filters differently");
+        }
+        load_code(&d, path, "other parameters");
+    }
+    ss_fast_filter_destroy(cr);
+    ss_fast_filter_destroy(cb);
+
     ss_cubemap_free(&src);
     ss_fast_filter_destroy(built);
     return test_finish("test_fast_cache");

@@ -20,11 +20,71 @@ static int same(const ss_cubemap *a, const ss_cubemap *b)
     return memcmp(a->data, b->data, ss_cubemap_bytes(a->size, a->levels)) == 0;
 }
 
+/* Charlie and Lambert on the fast method: accuracy against ss_reference on the built-in sky
+ * (the bar of docs/fast.md, loosened for these small sizes), the same bits for 1 and 2 threads,
+ * and contexts told apart by lobe and weight. */
+static void check_other_lobes(int small)
+{
+    static const ss_lobe lobes[] = {SS_LOBE_CHARLIE, SS_LOBE_LAMBERT};
+    const int size = small ? 8 : 16;
+    ss_error err;
+    ss_cubemap src;
+    CHECK(ss_builtin_sky(size, &src, &err) == SS_OK);
+    for (int i = 0; i < 2; i++) {
+        ss_prefilter_options opt;
+        ss_prefilter_options_default(&opt);
+        opt.lobe = lobes[i];
+        opt.size = lobes[i] == SS_LOBE_LAMBERT ? size / 2 : size;
+        opt.threads = 2;
+        ss_cubemap ref, out, one;
+        CHECK(ss_reference(&src, &opt, &ref, &err) == SS_OK);
+        opt.method = SS_METHOD_FAST;
+        CHECK(ss_prefilter(&src, &opt, &out, &err) == SS_OK);
+        opt.threads = 1;
+        CHECK(ss_prefilter(&src, &opt, &one, &err) == SS_OK);
+        CHECK_MSG(out.levels == ref.levels && same(&out, &one), "lobe %s: 1 and 2 threads differ",
+                  ss_lobe_name(lobes[i]));
+        for (int k = 0; k < out.levels && out.levels == ref.levels; k++) {
+            ss_level_metrics m;
+            CHECK(ss_compare_level(&out, &ref, k, &m, &err) == SS_OK);
+            CHECK_MSG(m.rel_l1 < 0.01, "lobe %s level %d rel_l1 %g", ss_lobe_name(lobes[i]), k, m.rel_l1);
+            CHECK_MSG(fabs(m.energy / m.energy_ref - 1) < 0.005, "lobe %s level %d energy %g vs %g",
+                      ss_lobe_name(lobes[i]), k, m.energy, m.energy_ref);
+        }
+        ss_cubemap_free(&ref);
+        ss_cubemap_free(&out);
+        ss_cubemap_free(&one);
+    }
+    ss_fast_filter_desc d;
+    ss_fast_filter_desc_default(&d, size);
+    ss_fast_filter *f = NULL;
+    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_OK);
+    if (f) {
+        d.lobe = SS_LOBE_CHARLIE;
+        CHECK(!ss_fast_filter_matches(f, &d));
+        d.lobe = SS_LOBE_GGX;
+        CHECK(ss_fast_filter_matches(f, &d));
+        ss_fast_filter_destroy(f);
+    }
+    d.lobe = SS_LOBE_CHARLIE;
+    d.weight = SS_WEIGHT_HDRP; /* Charlie's kernel has no V: the same kernel, its own context */
+    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_OK);
+    if (f) {
+        d.weight = SS_WEIGHT_KARIS;
+        CHECK(!ss_fast_filter_matches(f, &d));
+        ss_fast_filter_destroy(f);
+    }
+    ss_cubemap_free(&src);
+}
+
 int main(void)
 {
     int small = pc_small();
     int psrc = small ? 32 : 64, pout = small ? 8 : 16;
     pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 1e-5);
+    pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_CHARLIE, psrc / 2, pout, 1e-5);
+    pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_LAMBERT, psrc / 2, pout, 1e-5);
+    pc_check_sh(ss_prefilter, SS_METHOD_FAST, SS_LOBE_LAMBERT, psrc / 2, pout, 3e-3);
     /* One lit texel inside a coarse node is weighted at its centroid with its second moment
      * instead of its exact integral: measured worst 4.8e-3 relative, at 2-4 alpha from it. */
     pc_check_single_texel(ss_prefilter, SS_METHOD_FAST, psrc, pout, 1e-2);
@@ -172,8 +232,12 @@ int main(void)
     d.levels = 99;
     CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);
     ss_cubemap_free(&out);
-    opt.lobe = SS_LOBE_CHARLIE;
+    opt.weight = SS_WEIGHT_HDRP; /* GGX's D V n.l is not on the fast method */
     CHECK(ss_prefilter(&src, &opt, &out, &err) == SS_ERR_INVALID_ARG);
+    d.levels = 0;
+    d.weight = SS_WEIGHT_HDRP;
+    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);
+    check_other_lobes(small);
 
     ss_cubemap_free(&ref);
     ss_cubemap_free(&src);

@@ -30,9 +30,19 @@
  * 2: 0.77 % (blender_studio) / 4.6 / 0.88 M. KAPPA 0.2 instead of 0.05: seams of 13-15 (big
  * nodes across the horizon, where W ends). With the isotropic term alone, EPS 1.5 and SHARE 0.05
  * were needed for 0.18 %. */
-/* Charlie's and Lambert's tolerances relative to GGX's (measured: docs/fast.md). */
-#define CHARLIE_EPS 1.0
-#define LAMBERT_EPS 1.0
+/* Charlie's and Lambert's tolerances relative to GGX's (eps and share both; measured with
+ * bench_convolve_accuracy --method fast on the 4 maps, docs/fast.md). Charlie 128 from 128:
+ * 1.0: worst level rel_l1 0.86 % (blender_studio, its 1 x 1 to 4 x 4 levels, whose share test
+ * admits nodes too coarse for its wide lobes); 0.3: 0.85 %; 0.1: 0.22 %, energy within 0.07 %
+ * on levels >= 4 wide. Lambert 32 from 128: 1: rel_l1 2e-5 but seam 26 (a ratio of error steps,
+ * blind to their size), 1.9 M weights, 100 ms; 8: 0.02 %, seam 3.75; 16: <= 0.17 %, seam <= 2.45,
+ * 0.13 M weights, 8-16 ms. */
+#define CHARLIE_EPS 0.1
+#define LAMBERT_EPS 16.0
+/* The widest node across the horizon for Charlie (2 rho <= eps CHARLIE_HORIZON, rad): without
+ * the bound, nodes of the top levels straddle it and the ramp's second-order guess loses 2.5 %
+ * of level 1's energy (blender_sunrise). */
+#define CHARLIE_HORIZON 0.01
 #define KAPPA 0.05
 #define EPS 2.0
 #define SHARE 0.5
@@ -80,6 +90,7 @@ typedef struct table_ctx {
     ss_kernel k;
     ss_variation var;
     double eps, floor_w, w0, share_tol;
+    double horizon; /* the widest node (2 rho, at eps 1) across the horizon; 0: no bound */
     double peak; /* the angle where W is largest (GGX, Lambert: the axis; Charlie: near the horizon) */
     int w;
     entries *rows;    /* one list per job */
@@ -155,11 +166,23 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                          * its error once the gradient term removes the first order. */
                         double rv = v * ss_variation_max(c->var.grel, lo, hi);
                         double at = c->peak < lo ? lo : c->peak > hi ? hi : c->peak; /* W's largest */
-                        double r3 = ss_kernel_at_angle(&c->k, at > 0 ? at : 0) * L->om[i] * rv * rv / c->share_tol;
-                        if (!(rv < INFINITY))
-                            r3 = INFINITY; /* Charlie's axis, where W = 0 and W'/W is unbounded: 0 inf */
+                        double wat = ss_kernel_at_angle(&c->k, at > 0 ? at : 0);
+                        double r3 = wat * L->om[i] * rv * rv / c->share_tol;
+                        if (!(rv < INFINITY)) {
+                            /* Charlie's axis, where W = 0 and W'/W is unbounded: the same error
+                             * bound written with |W'|, Omega (2 rho |W'|)^2 / W, at W's largest. */
+                            double va = v * ss_variation_max(c->var.gabs, lo, hi);
+                            r3 = wat > 0 ? L->om[i] * va * va / (wat * c->share_tol) : INFINITY;
+                        }
                         double r = r1 < r2 ? r1 : r2;
                         r = r < r3 ? r : r3;
+                        /* A node across the horizon, where Charlie's weight peaks and n.l ends
+                         * it: the ramp (fast_table.h) is a second-order guess there, so such
+                         * nodes stay narrow. */
+                        double across = (hi - HALF_PI) / rho; /* 0 .. 2: how far it reaches past */
+                        across = across < 0 ? 0 : across > 1 ? 1 : across; /* soft, against seams */
+                        double r4 = c->horizon > 0 ? across * v / (c->eps * c->horizon) : 0.0;
+                        r = r > r4 ? r : r4;
                         keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
                     }
                     if (keep > 0) {
@@ -393,19 +416,21 @@ ss_status ss_fast_table_build(ss_fast_level *lv, ss_lobe lobe, ss_weight weight,
     c->gnode = gnode;
     c->w = w;
     ss_kernel_init(&c->k, lobe, weight, lv->alpha);
-    c->eps = EPS * scale * (lobe == SS_LOBE_CHARLIE ? CHARLIE_EPS : lobe == SS_LOBE_LAMBERT ? LAMBERT_EPS : 1.0);
+    double kscale = lobe == SS_LOBE_CHARLIE ? CHARLIE_EPS : lobe == SS_LOBE_LAMBERT ? LAMBERT_EPS : 1.0;
+    c->eps = EPS * scale * kscale;
     /* Charlie's weight peaks at the horizon, where n.l ends it: the node weight integrates
      * that kink (the ramp, fast_table.h), so the cut needs only W / (n.l) to be smooth across a
      * node (method_convolve.c does the same). */
     ss_variation_build(&c->var, &c->k, lobe == SS_LOBE_CHARLIE);
     c->floor_w = KAPPA * c->var.mean;
+    c->horizon = lobe == SS_LOBE_CHARLIE ? CHARLIE_HORIZON : 0.0;
     /* The kernels are unimodal in psi: the largest W over a node's range is at the peak clamped
      * to the range (a grid of 4096 steps locates it well within any node's width). */
     for (int j = 1, best = 0; j <= 4096; j++)
         if (ss_kernel_at_angle(&c->k, j * HALF_PI / 4096) > ss_kernel_at_angle(&c->k, best * HALF_PI / 4096))
             best = j, c->peak = j * HALF_PI / 4096;
     c->w0 = ss_kernel_eval(&c->k, 0.0);
-    c->share_tol = SHARE * scale * 2.0 * M_PI * c->var.mean;
+    c->share_tol = SHARE * scale * kscale * 2.0 * M_PI * c->var.mean;
     c->cancel = cancel;
     s->c = c;
     s->lv = lv;

@@ -32,8 +32,13 @@ void ss_variation_build(ss_variation *v, const ss_kernel *k, int over_nl)
             int i = b * SUB + s;
             double w1 = ss_kernel_at_angle(k, (i + 1) * dpsi), v1 = w1;
             if (over_nl) {
-                double cs = cos((i + 1) * dpsi);
-                v1 = cs > 1e-300 ? w1 / cs : v0;
+                /* n.l as the kernel computes it (1 - e/2, ss_kernel_at_angle), so that the
+                 * ratio is W's other factor to rounding even where both end at the horizon
+                 * (cos(psi) there differs from 1 - e/2 by its rounding, 1e-16, which made a
+                 * spike of W / cos in the last bin and refined every node on the horizon down
+                 * to the source's texels); past the horizon, the last value (the limit). */
+                double sh = sin(0.5 * (i + 1) * dpsi), cs = 1.0 - 2.0 * sh * sh;
+                v1 = cs > 1e-300 && w1 > 0 ? w1 / cs : v0;
             }
             mean += 0.5 * (w0 * sin(i * dpsi) + w1 * sin((i + 1) * dpsi)) * dpsi;
             double d = fabs(v1 - v0) / dpsi, lo = fmin(v0, v1);
