@@ -32,17 +32,21 @@
  * were needed for 0.18 %. */
 /* Charlie's and Lambert's tolerances relative to GGX's (eps and share both; measured with
  * bench_convolve_accuracy --method fast on the 4 maps, docs/fast.md). Charlie 128 from 128:
- * 1.0: worst level rel_l1 0.86 % (blender_studio, its 1 x 1 to 4 x 4 levels, whose share test
+ * (with a hard horizon bound, below) 1.0: worst level rel_l1 0.86 % (blender_studio, its 1 x 1 to 4 x 4 levels, whose share test
  * admits nodes too coarse for its wide lobes); 0.3: 0.85 %; 0.1: 0.22 %, energy within 0.07 %
  * on levels >= 4 wide. Lambert 32 from 128: 1: rel_l1 2e-5 but seam 26 (a ratio of error steps,
  * blind to their size), 1.9 M weights, 100 ms; 8: 0.02 %, seam 3.75; 16: <= 0.17 %, seam <= 2.45,
  * 0.13 M weights, 8-16 ms. */
 #define CHARLIE_EPS 0.1
 #define LAMBERT_EPS 16.0
-/* The widest node across the horizon for Charlie (2 rho <= eps CHARLIE_HORIZON, rad): without
- * the bound, nodes of the top levels straddle it and the ramp's second-order guess loses 2.5 %
- * of level 1's energy (blender_sunrise). */
-#define CHARLIE_HORIZON 0.01
+/* The widest node at the horizon for Charlie: 2 rho exp((hi - pi/2) / rho) <= eps
+ * CHARLIE_HORIZON (rad; cut() below). Without it, nodes of the top levels straddle the
+ * horizon and the ramp's second-order guess loses 2.5 % of level 1's energy (blender_sunrise,
+ * 128). Measured with CHARLIE_EPS (128 from 128, the 4 maps; worst rel_l1, worst seam on levels
+ * >= 32 wide, weights): a hard bound of 0.01 at the horizon only, eps 0.1: 0.22 %, 10.2, 62 M;
+ * the fade with 0.05, eps 0.1: 0.079 %, 3.11, 107 M (the default); 0.05, eps 0.3: 0.095 %
+ * (sunrise), 4.2, 79 M; 0.05 or 0.1, eps 1: 0.8 %, 6.0, 50-58 M. */
+#define CHARLIE_HORIZON 0.05
 #define KAPPA 0.05
 #define EPS 2.0
 #define SHARE 0.5
@@ -176,12 +180,14 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         }
                         double r = r1 < r2 ? r1 : r2;
                         r = r < r3 ? r : r3;
-                        /* A node across the horizon, where Charlie's weight peaks and n.l ends
-                         * it: the ramp (fast_table.h) is a second-order guess there, so such
-                         * nodes stay narrow. */
-                        double across = (hi - HALF_PI) / rho; /* 0 .. 2: how far it reaches past */
-                        across = across < 0 ? 0 : across > 1 ? 1 : across; /* soft, against seams */
-                        double r4 = c->horizon > 0 ? across * v / (c->eps * c->horizon) : 0.0;
+                        /* A node near or across the horizon, where Charlie's weight peaks and
+                         * n.l ends it: the ramp (fast_table.h) is a second-order guess there,
+                         * and the tests above see only W / (n.l), so such nodes stay narrow.
+                         * The bound fades as exp((hi - pi/2) / rho) away from the horizon: a
+                         * switch at hi = pi/2 (measured) made a step from texel to texel, seam
+                         * 10.6 on blender_sunrise's level 1 at 64, 2.35 with the fade. */
+                        double across = (hi - HALF_PI) / rho; /* <= 2: how far it reaches past */
+                        double r4 = c->horizon > 0 ? exp(across) * v / (c->eps * c->horizon) : 0.0;
                         r = r > r4 ? r : r4;
                         keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
                     }
@@ -421,7 +427,7 @@ ss_status ss_fast_table_build(ss_fast_level *lv, ss_lobe lobe, ss_weight weight,
     /* Charlie's weight peaks at the horizon, where n.l ends it: the node weight integrates
      * that kink (the ramp, fast_table.h), so the cut needs only W / (n.l) to be smooth across a
      * node (method_convolve.c does the same). */
-    ss_variation_build(&c->var, &c->k, lobe == SS_LOBE_CHARLIE);
+    ss_variation_build(&c->var, &c->k, lobe == SS_LOBE_CHARLIE ? 2 : 0);
     c->floor_w = KAPPA * c->var.mean;
     c->horizon = lobe == SS_LOBE_CHARLIE ? CHARLIE_HORIZON : 0.0;
     /* The kernels are unimodal in psi: the largest W over a node's range is at the peak clamped

@@ -157,14 +157,15 @@ static int fast_supports(const ss_prefilter_options *opt)
     return opt->lobe != SS_LOBE_GGX || opt->weight == SS_WEIGHT_KARIS;
 }
 
-/* The default method is the fast one where it applies and meets the bar of docs/fast.md: GGX
+/* The default method is the fast one where it applies and was measured (docs/fast.md): GGX
  * with karis weighting and Lambert, outputs up to 256 (GGX's tables grow 4.5x per doubling: 512
- * takes ~45 M weights). Charlie is on the fast method by request only: its seam scores miss
- * the bar (docs/fast.md). Elsewhere: convolve. */
+ * takes ~45 M weights); Charlie up to 128 (62 M weights at 128, most of them its level 0's
+ * horizon ring; closer to the reference than convolve in rel_l1, energy and seam on the maps
+ * measured, 30x faster). Elsewhere: convolve. */
 static int fast_applies(const ss_prefilter_options *opt, int size)
 {
-    return fast_supports(opt) && opt->lobe != SS_LOBE_CHARLIE && opt->pyramid == SS_PYRAMID_SOLID_ANGLE &&
-           size <= 256;
+    return fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE &&
+           size <= (opt->lobe == SS_LOBE_CHARLIE ? 128 : 256);
 }
 
 /* The fast method's tables take the output times a power of two, or any source whose exact

@@ -32,13 +32,14 @@ void ss_variation_build(ss_variation *v, const ss_kernel *k, int over_nl)
             int i = b * SUB + s;
             double w1 = ss_kernel_at_angle(k, (i + 1) * dpsi), v1 = w1;
             if (over_nl) {
-                /* n.l as the kernel computes it (1 - e/2, ss_kernel_at_angle), so that the
-                 * ratio is W's other factor to rounding even where both end at the horizon
-                 * (cos(psi) there differs from 1 - e/2 by its rounding, 1e-16, which made a
-                 * spike of W / cos in the last bin and refined every node on the horizon down
-                 * to the source's texels); past the horizon, the last value (the limit). */
-                double sh = sin(0.5 * (i + 1) * dpsi), cs = 1.0 - 2.0 * sh * sh;
-                v1 = cs > 1e-300 && w1 > 0 ? w1 / cs : v0;
+                /* over_nl 2: n.l as the kernel computes it (1 - e/2, ss_kernel_at_angle), so
+                 * that the ratio is W's other factor to rounding even where both end at the
+                 * horizon, and past it the last value (the limit). cos(psi) (over_nl 1) differs
+                 * from 1 - e/2 there by its rounding, 1e-16, which makes a spike of W / cos in
+                 * the last bin that refines every node on the horizon down to the source's
+                 * texels: convolve was measured with that (variation.h). */
+                double sh = sin(0.5 * (i + 1) * dpsi), cs = over_nl == 2 ? 1.0 - 2.0 * sh * sh : cos((i + 1) * dpsi);
+                v1 = over_nl == 2 ? (cs > 1e-300 && w1 > 0 ? w1 / cs : v0) : cs > 1e-300 ? w1 / cs : v0;
             }
             mean += 0.5 * (w0 * sin(i * dpsi) + w1 * sin((i + 1) * dpsi)) * dpsi;
             double d = fabs(v1 - v0) / dpsi, lo = fmin(v0, v1);

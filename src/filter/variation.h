@@ -18,7 +18,11 @@ typedef struct ss_variation {
 
 /* over_nl: tabulate the variation of W / (n.l) instead of W (Charlie, whose weight peaks at the
  * horizon: its node weights integrate the n.l kink over the node, so only the rest must be
- * smooth across a node; method_convolve.c). The mean is always W's. */
+ * smooth across a node; method_convolve.c). The mean is always W's. over_nl 2: the same with
+ * n.l as the kernel computes it (fast_table.c), smooth up to the horizon; over_nl 1 divides by
+ * cos psi, whose rounding against the kernel's 1 - e/2 makes a spike in the last bin, so that
+ * method_convolve.c's cut refines the horizon down to the source's texels, as it was measured
+ * (tests/test_lobes.c). */
 void ss_variation_build(ss_variation *v, const ss_kernel *k, int over_nl);
 
 /* The maximum of a table over psi in [lo, hi] (clamped to [0, pi/2]). */
