@@ -28,8 +28,8 @@ static void bake_usage(FILE *out)
             "  -o DIR              output folder (created if missing)\n"
             "  --size N            GGX cube face size (default: 256 for the built-in sky, else the\n"
             "                      source face size capped at 256)\n"
-            "  --charlie-size N    Charlie cube face size (default min(size, 32): the exact-sum\n"
-            "                      method's cost grows with out x source texels; sheen lobes are wide)\n"
+            "  --charlie-size N    Charlie cube face size (default min(size, 128), the fast method's\n"
+            "                      default range: its tables take ~820 MB at 128, docs/fast.md)\n"
             "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
             "  --lut-size N        DFG table size (default 128)\n"
             "  --rotate DEG        equirect rotation about +Y\n"
@@ -337,7 +337,7 @@ int cmd_bake(int argc, char **argv)
         return CLI_USAGE;
     }
     if (charlie_size <= 0)
-        charlie_size = size < 32 ? size : 32;
+        charlie_size = size < 128 ? size : 128; /* on the fast method (prefilter.c's fast_applies) */
     if (lambert_size <= 0)
         lambert_size = size < 32 ? size : 32;
     if (st == SS_OK && (charlie_size > size || lambert_size > size)) {

@@ -159,13 +159,15 @@ static int fast_supports(const ss_prefilter_options *opt)
 
 /* The default method is the fast one where it applies and was measured (docs/fast.md): GGX
  * with karis weighting and Lambert, outputs up to 256 (GGX's tables grow 4.5x per doubling: 512
- * takes ~45 M weights); Charlie up to 128 (62 M weights at 128, most of them its level 0's
- * horizon ring; closer to the reference than convolve in rel_l1, energy and seam on the maps
- * measured, 30x faster). Elsewhere: convolve. */
-static int fast_applies(const ss_prefilter_options *opt, int size)
+ * takes ~45 M weights); Charlie while its tables stay under ~110 M weights (~820 MB: they grow
+ * as output texels x source width, the ring of source texels at every output texel's horizon;
+ * 128 from 128 measured closer to the reference than convolve in rel_l1, energy and seam, and
+ * 20-30x faster). Elsewhere: convolve. */
+static int fast_applies(const ss_prefilter_options *opt, int size, int source_size)
 {
-    return fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE &&
-           size <= (opt->lobe == SS_LOBE_CHARLIE ? 128 : 256);
+    if (opt->lobe == SS_LOBE_CHARLIE && (long long)size * size * source_size > 128LL * 128 * 128)
+        return 0;
+    return fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE && size <= 256;
 }
 
 /* The fast method's tables take the output times a power of two, or any source whose exact
@@ -275,7 +277,7 @@ static ss_status run_levels(const ss_cubemap *src, const ss_prefilter_options *o
         opt->mapping > SS_MAPPING_UE4)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: invalid lobe or mapping");
     int levels = ss_prefilter_level_count(opt, size);
-    if (!reference && (opt->method == SS_METHOD_FAST || (opt->method == SS_METHOD_DEFAULT && fast_applies(opt, size))))
+    if (!reference && (opt->method == SS_METHOD_FAST || (opt->method == SS_METHOD_DEFAULT && fast_applies(opt, size, src->size))))
         return run_fast(src, opt, size, levels, out, err);
 
     ss_cubemap pyr;
