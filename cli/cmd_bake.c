@@ -29,7 +29,7 @@ static void bake_usage(FILE *out)
             "  --size N            GGX cube face size (default: 256 for the built-in sky, else the\n"
             "                      source face size capped at 256)\n"
             "  --charlie-size N    Charlie cube face size (default min(size, 128), the fast method's\n"
-            "                      default range: its tables take ~820 MB at 128, docs/fast.md)\n"
+            "                      default range: its tables take ~640 MB at 128, docs/fast.md)\n"
             "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
             "  --lut-size N        DFG table size (default 128)\n"
             "  --rotate DEG        equirect rotation about +Y\n"

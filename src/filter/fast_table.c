@@ -20,6 +20,7 @@
 
 #include "fast_table.h"
 #include "splitsum/parallel.h"
+#include "lobe.h"
 #include "variation.h"
 
 #define HALF_PI 1.5707963267948966
@@ -39,6 +40,11 @@
  * 0.13 M weights, 8-16 ms. */
 #define CHARLIE_EPS 0.1
 #define LAMBERT_EPS 16.0
+/* ... and at alpha's floor (level 0 of a chain: the horizon band thinner than a texel), as
+ * method_convolve.c's SS_CONVOLVE_CHARLIE_FLOOR_EPS: measured, level 0 at 128 from 128 on the 4
+ * maps, worst rel_l1 0.03 % at 1 (80 M of the context's 107 M weights), 0.13 % (seam <= 3.32)
+ * at 4 (56 M), 3.3 % at 10 (46 M). */
+#define CHARLIE_FLOOR_EPS 4.0
 /* The widest node at the horizon for Charlie: 2 rho exp((hi - pi/2) / rho) <= eps
  * CHARLIE_HORIZON (rad; cut() below). Without it, nodes of the top levels straddle the
  * horizon and the ramp's second-order guess loses 2.5 % of level 1's energy (blender_sunrise,
@@ -423,6 +429,8 @@ ss_status ss_fast_table_build(ss_fast_level *lv, ss_lobe lobe, ss_weight weight,
     c->w = w;
     ss_kernel_init(&c->k, lobe, weight, lv->alpha);
     double kscale = lobe == SS_LOBE_CHARLIE ? CHARLIE_EPS : lobe == SS_LOBE_LAMBERT ? LAMBERT_EPS : 1.0;
+    if (lobe == SS_LOBE_CHARLIE && lv->alpha <= SS_LOBE_CHARLIE_MIN_ALPHA)
+        kscale *= CHARLIE_FLOOR_EPS;
     c->eps = EPS * scale * kscale;
     /* Charlie's weight peaks at the horizon, where n.l ends it: the node weight integrates
      * that kink (the ramp, fast_table.h), so the cut needs only W / (n.l) to be smooth across a

@@ -159,7 +159,7 @@ static int fast_supports(const ss_prefilter_options *opt)
 
 /* The default method is the fast one where it applies and was measured (docs/fast.md): GGX
  * with karis weighting and Lambert, outputs up to 256 (GGX's tables grow 4.5x per doubling: 512
- * takes ~45 M weights); Charlie while its tables stay under ~110 M weights (~820 MB: they grow
+ * takes ~45 M weights); Charlie while its tables stay under ~85 M weights (~640 MB: they grow
  * as output texels x source width, the ring of source texels at every output texel's horizon;
  * 128 from 128 measured closer to the reference than convolve in rel_l1, energy and seam, and
  * 20-30x faster). Elsewhere: convolve. */
