@@ -24,6 +24,37 @@ static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, cons
     *out = (v8f)((v8i)w & keep);
 }
 
+/* Charlie, Lambert (ss_fast_node_weight_ramp, fast_table.h, in float): the kernel entries
+ * [e, e2) in chunks, the weights in one loop over a chunk, which gcc vectorises (kernel_node.h's
+ * form is branch-free for that; a loop over a block's 8 lanes it did not: 60 % of the time). */
+#define RAMP_CHUNK 256
+static void ramp_run(const ss_fast_src *s, const ss_fast_level *lv, uint32_t e, uint32_t e2, int face,
+                     const float d[3], v4f *acc)
+{
+    float ev[RAMP_CHUNK], mv[RAMP_CHUNK], wv[RAMP_CHUNK];
+    const float p = lv->k1;
+    while (e < e2) {
+        uint32_t n = e2 - e < RAMP_CHUNK ? e2 - e : RAMP_CHUNK;
+        for (uint32_t i = 0; i < n; i++) {
+            const uint32_t *r = ss_fast_node(s, ss_fast_rot(s->permu + face, lv->idx[e + i]));
+            float v[6];
+            memcpy(v, r, sizeof v);
+            float rx = d[0] - v[3], ry = d[1] - v[4], rz = d[2] - v[5];
+            ev[i] = rx * rx + ry * ry + rz * rz;
+            mv[i] = ss_bf16_hi(r[6]);
+        }
+        for (uint32_t i = 0; i < n; i++)
+            wv[i] = ss_charlie_node_weight(p, ev[i], mv[i]);
+        for (uint32_t i = 0; i < n; i++) {
+            v4f L;
+            memcpy(&L, ss_fast_node(s, ss_fast_rot(s->permu + face, lv->idx[e + i])), sizeof L);
+            L[3] = 0.0f;
+            *acc += (wv[i] * lv->s[e + i]) * L;
+        }
+        e += n;
+    }
+}
+
 static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t, int face, const float d[3],
                          float *o)
 {
@@ -34,6 +65,10 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
         v4f L;
         memcpy(&L, ss_fast_texel(s, ss_fast_rot(s->perm0 + face, lv->idx[e])), sizeof L);
         acc += lv->s[e] * L;
+    }
+    if (lv->kind != 1) {
+        ramp_run(s, lv, e, e2, face, d, &acc);
+        e = e2;
     }
     for (; e < e2; e += 8) {
         float fl[8][4];
@@ -53,11 +88,7 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
         }
         memcpy(&sw, lv->s + e, sizeof sw);
         v8f wt;
-        if (lv->kind == 1)
-            ggx_node_weight8(k1, &e8, &m, &q, &wt);
-        else
-            for (int i = 0; i < 8; i++) /* Charlie, Lambert: ss_fast_node_weight_ramp in float */
-                wt[i] = ss_charlie_node_weight(k1, e8[i], m[i]);
+        ggx_node_weight8(k1, &e8, &m, &q, &wt);
         wt *= sw;
         for (int i = 0; i < 8; i++) {
             v4f L;
