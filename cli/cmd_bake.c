@@ -33,9 +33,8 @@ static void bake_usage(FILE *out)
             "                      source face size, for an equirect of width W the power of two\n"
             "                      nearest W/4, capped at 256; an equirect is integrated on a cube\n"
             "                      at its own detail, about W/2)\n"
-            "  --charlie-size N    Charlie cube face size (default min(size, 32): the exact-sum\n"
-            "                      method's cost grows with out x source texels; sheen lobes are wide)\n"
-            "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
+            "  --charlie-size N    Charlie cube face size (default min(size, 128), the fast method's\n"
+            "                      default range: its tables take ~640 MB at 128, docs/fast.md)\n"            "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
             "  --lut-size N        DFG table size (default 128)\n"
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
@@ -353,7 +352,7 @@ int cmd_bake(int argc, char **argv)
         return CLI_USAGE;
     }
     if (charlie_size <= 0)
-        charlie_size = size < 32 ? size : 32;
+        charlie_size = size < 128 ? size : 128; /* on the fast method (prefilter.c's fast_applies) */
     if (lambert_size <= 0)
         lambert_size = size < 32 ? size : 32;
     if (st == SS_OK && (charlie_size > size || lambert_size > size)) {

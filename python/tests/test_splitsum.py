@@ -86,7 +86,7 @@ def test_bake_matches_cli(cli, tmp_path):
     run(cli, "bake", "-o", out, "--size", "32", "--quiet", "--threads", "2")
     seen = []
     p = splitsum.bake(splitsum.load(SKY, face_size=32), size=32, progress=seen.append)
-    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) > 5
+    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) >= 5  # at least one per phase
     for name in ("ggx", "charlie", "lambert"):
         c = splitsum.load(out / f"{name}.ktx2", all_levels=True)  # RGBA16F: half precision
         assert len(c) == len(p[name])

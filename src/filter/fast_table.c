@@ -20,6 +20,7 @@
 
 #include "fast_table.h"
 #include "splitsum/parallel.h"
+#include "lobe.h"
 #include "variation.h"
 
 #define HALF_PI 1.5707963267948966
@@ -30,6 +31,28 @@
  * 2: 0.77 % (blender_studio) / 4.6 / 0.88 M. KAPPA 0.2 instead of 0.05: seams of 13-15 (big
  * nodes across the horizon, where W ends). With the isotropic term alone, EPS 1.5 and SHARE 0.05
  * were needed for 0.18 %. */
+/* Charlie's and Lambert's tolerances relative to GGX's (eps and share both; measured with
+ * bench_convolve_accuracy --method fast on the 4 maps, docs/fast.md). Charlie 128 from 128:
+ * (with a hard horizon bound, below) 1.0: worst level rel_l1 0.86 % (blender_studio, its 1 x 1 to 4 x 4 levels, whose share test
+ * admits nodes too coarse for its wide lobes); 0.3: 0.85 %; 0.1: 0.22 %, energy within 0.07 %
+ * on levels >= 4 wide. Lambert 32 from 128: 1: rel_l1 2e-5 but seam 26 (a ratio of error steps,
+ * blind to their size), 1.9 M weights, 100 ms; 8: 0.02 %, seam 3.75; 16: <= 0.17 %, seam <= 2.45,
+ * 0.13 M weights, 8-16 ms. */
+#define CHARLIE_EPS 0.1
+#define LAMBERT_EPS 16.0
+/* ... and at alpha's floor (level 0 of a chain: the horizon band thinner than a texel), as
+ * method_convolve.c's SS_CONVOLVE_CHARLIE_FLOOR_EPS: measured, level 0 at 128 from 128 on the 4
+ * maps, worst rel_l1 0.03 % at 1 (80 M of the context's 107 M weights), 0.13 % (seam <= 3.32)
+ * at 4 (56 M), 3.3 % at 10 (46 M). */
+#define CHARLIE_FLOOR_EPS 4.0
+/* The widest node at the horizon for Charlie: 2 rho exp((hi - pi/2) / rho) <= eps
+ * CHARLIE_HORIZON (rad; cut() below). Without it, nodes of the top levels straddle the
+ * horizon and the ramp's second-order guess loses 2.5 % of level 1's energy (blender_sunrise,
+ * 128). Measured with CHARLIE_EPS (128 from 128, the 4 maps; worst rel_l1, worst seam on levels
+ * >= 32 wide, weights): a hard bound of 0.01 at the horizon only, eps 0.1: 0.22 %, 10.2, 62 M;
+ * the fade with 0.05, eps 0.1: 0.079 %, 3.11, 107 M (the default); 0.05, eps 0.3: 0.095 %
+ * (sunrise), 4.2, 79 M; 0.05 or 0.1, eps 1: 0.8 %, 6.0, 50-58 M. */
+#define CHARLIE_HORIZON 0.05
 #define KAPPA 0.05
 #define EPS 2.0
 #define SHARE 0.5
@@ -77,6 +100,8 @@ typedef struct table_ctx {
     ss_kernel k;
     ss_variation var;
     double eps, floor_w, w0, share_tol;
+    double horizon; /* the widest node (2 rho, at eps 1) across the horizon; 0: no bound */
+    double peak; /* the angle where W is largest (GGX, Lambert: the axis; Charlie: near the horizon) */
     int w;
     entries *rows;    /* one list per job */
     volatile const int *cancel;
@@ -108,7 +133,8 @@ static double node_weight(const table_ctx *c, int p, int f, int x, int y, size_t
         const uint32_t *n = c->gnode + SS_FAST_GNODE * ((size_t)gi / 4);
         float om;
         memcpy(&om, n, sizeof om); /* the flux of a constant 1: the summed solid angle */
-        return ss_fast_node_weight(c->k.k1, d, n) * om;
+        double w = c->k.kind == 1 ? ss_fast_node_weight(c->k.k1, d, n) : ss_fast_node_weight_ramp(c->k.k1, d, n);
+        return w * om;
     }
     double ex = d[0] - L->ox[i], ey = d[1] - L->oy[i], ez = d[2] - L->oz[i], e = ex * ex + ey * ey + ez * ez;
     int s = subdivision(c, L->om[i], e);
@@ -149,9 +175,26 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         /* The node's share of the lobe times its squared relative variation:
                          * its error once the gradient term removes the first order. */
                         double rv = v * ss_variation_max(c->var.grel, lo, hi);
-                        double r3 = ss_kernel_at_angle(&c->k, lo > 0 ? lo : 0) * L->om[i] * rv * rv / c->share_tol;
+                        double at = c->peak < lo ? lo : c->peak > hi ? hi : c->peak; /* W's largest */
+                        double wat = ss_kernel_at_angle(&c->k, at > 0 ? at : 0);
+                        double r3 = wat * L->om[i] * rv * rv / c->share_tol;
+                        if (!(rv < INFINITY)) {
+                            /* Charlie's axis, where W = 0 and W'/W is unbounded: the same error
+                             * bound written with |W'|, Omega (2 rho |W'|)^2 / W, at W's largest. */
+                            double va = v * ss_variation_max(c->var.gabs, lo, hi);
+                            r3 = wat > 0 ? L->om[i] * va * va / (wat * c->share_tol) : INFINITY;
+                        }
                         double r = r1 < r2 ? r1 : r2;
                         r = r < r3 ? r : r3;
+                        /* A node near or across the horizon, where Charlie's weight peaks and
+                         * n.l ends it: the ramp (fast_table.h) is a second-order guess there,
+                         * and the tests above see only W / (n.l), so such nodes stay narrow.
+                         * The bound fades as exp((hi - pi/2) / rho) away from the horizon: a
+                         * switch at hi = pi/2 (measured) made a step from texel to texel, seam
+                         * 10.6 on blender_sunrise's level 1 at 64, 2.35 with the fade. */
+                        double across = (hi - HALF_PI) / rho; /* <= 2: how far it reaches past */
+                        double r4 = c->horizon > 0 ? exp(across) * v / (c->eps * c->horizon) : 0.0;
+                        r = r > r4 ? r : r4;
                         keep = r <= 0.5 ? 1.0 : r >= 1.0 ? 0.0 : 2.0 * (1.0 - r);
                     }
                     if (keep > 0) {
@@ -366,8 +409,8 @@ static void assemble_job(void *vctx, int y)
     }
 }
 
-ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t *off, const uint32_t *gnode,
-                              double scale, int threads, const ss_executor *ex, volatile const int *cancel,
+ss_status ss_fast_table_build(ss_fast_level *lv, ss_lobe lobe, ss_weight weight, const ss_tree *t,
+                              const size_t *off, const uint32_t *gnode, double scale, int threads, const ss_executor *ex, volatile const int *cancel,
                               ss_error *err)
 {
     table_ctx *c = calloc(1, sizeof *c);
@@ -384,13 +427,24 @@ ss_status ss_fast_table_build(ss_fast_level *lv, const ss_tree *t, const size_t 
     c->off = off;
     c->gnode = gnode;
     c->w = w;
-    c->eps = EPS * scale;
-    ss_kernel_init(&c->k, SS_LOBE_GGX, SS_WEIGHT_KARIS, lv->alpha);
-    lv->k1 = c->k.k1;
-    ss_variation_build(&c->var, &c->k, 0);
+    ss_kernel_init(&c->k, lobe, weight, lv->alpha);
+    double kscale = lobe == SS_LOBE_CHARLIE ? CHARLIE_EPS : lobe == SS_LOBE_LAMBERT ? LAMBERT_EPS : 1.0;
+    if (lobe == SS_LOBE_CHARLIE && lv->alpha <= SS_LOBE_CHARLIE_MIN_ALPHA)
+        kscale *= CHARLIE_FLOOR_EPS;
+    c->eps = EPS * scale * kscale;
+    /* Charlie's weight peaks at the horizon, where n.l ends it: the node weight integrates
+     * that kink (the ramp, fast_table.h), so the cut needs only W / (n.l) to be smooth across a
+     * node (method_convolve.c does the same). */
+    ss_variation_build(&c->var, &c->k, lobe == SS_LOBE_CHARLIE ? 2 : 0);
     c->floor_w = KAPPA * c->var.mean;
+    c->horizon = lobe == SS_LOBE_CHARLIE ? CHARLIE_HORIZON : 0.0;
+    /* The kernels are unimodal in psi: the largest W over a node's range is at the peak clamped
+     * to the range (a grid of 4096 steps locates it well within any node's width). */
+    for (int j = 1, best = 0; j <= 4096; j++)
+        if (ss_kernel_at_angle(&c->k, j * HALF_PI / 4096) > ss_kernel_at_angle(&c->k, best * HALF_PI / 4096))
+            best = j, c->peak = j * HALF_PI / 4096;
     c->w0 = ss_kernel_eval(&c->k, 0.0);
-    c->share_tol = SHARE * scale * 2.0 * M_PI * c->var.mean;
+    c->share_tol = SHARE * scale * kscale * 2.0 * M_PI * c->var.mean;
     c->cancel = cancel;
     s->c = c;
     s->lv = lv;

@@ -171,6 +171,10 @@ ss_status ss_gpu_filter_create(const ss_gpu_desc *g, const ss_fast_filter_desc *
                              : ss_vk_create(&f->vk, g->device_index, err);
     if (st != SS_OK)
         goto fail;
+    if (d->lobe != SS_LOBE_GGX || d->weight != SS_WEIGHT_KARIS) {
+        st = ss_error_set(err, SS_ERR_UNSUPPORTED, "gpu filter: the shaders gather GGX with karis weighting only");
+        goto fail;
+    }
     ss_fast_filter_desc cd = *d;
     cd.portable = 1; /* the gather the shaders repeat */
     if ((st = ss_fast_filter_create(&cd, &f->cpu, err)) != SS_OK)
