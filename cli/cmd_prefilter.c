@@ -172,7 +172,6 @@ int cmd_prefilter(int argc, char **argv)
     ss_prefilter_options_default(&po);
     ss_load_options lo;
     ss_load_options_default(&lo);
-    lo.face_size = SS_FACE_SIZE_DETAIL; /* an equirect is integrated at its own detail */
     cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);
@@ -314,6 +313,11 @@ int cmd_prefilter(int argc, char **argv)
         return CLI_FAIL;
     }
 
+    /* An equirect is integrated at its own detail for GGX, whose narrow lobes see it; Charlie's
+     * and Lambert's wide lobes keep the W/4 cube (their cost grows with the source: Charlie's
+     * fast tables past 128 x 128 x 128, docs/fast.md). */
+    if (po.lobe == SS_LOBE_GGX)
+        lo.face_size = SS_FACE_SIZE_DETAIL;
     char cache[4096];
     po.cache_dir = no_cache ? NULL : cli_cache_dir(cache, sizeof cache);
     po.warning = cli_warning;

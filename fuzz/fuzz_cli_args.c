@@ -108,14 +108,23 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     argv[argc++] = "splitsum";
     const char *cmd = commands[data[0] % (sizeof commands / sizeof commands[0])];
     argv[argc++] = (char *)cmd;
-    /* The defaults of lut (128 x 128) and bake (256 faces, a 128 table) take seconds under
-     * ASan; smaller sizes come first so one input costs milliseconds (a later --size from the
-     * input still wins, clamped to 16). */
+    /* The defaults of lut (128 x 128), bake (256 faces, a 128 table) and render take seconds
+     * under ASan; smaller sizes come first so one input costs milliseconds (a later --size from
+     * the input still wins, clamped to 16). */
     if (strcmp(cmd, "lut") == 0) {
         argv[argc++] = "--size";
         argv[argc++] = "8";
     } else if (strcmp(cmd, "bake") == 0) {
         argv[argc++] = "--size";
+        argv[argc++] = "4";
+        argv[argc++] = "--lut-size";
+        argv[argc++] = "8";
+    } else if (strcmp(cmd, "render") == 0) {
+        /* its defaults (288-pixel panels, a Monte Carlo truth per pixel) took over 20 s, the
+         * fuzzer's timeout, on a seed map under ASan */
+        argv[argc++] = "--size";
+        argv[argc++] = "16";
+        argv[argc++] = "--samples";
         argv[argc++] = "4";
         argv[argc++] = "--lut-size";
         argv[argc++] = "8";
