@@ -26,7 +26,8 @@ static int same(const ss_cubemap *a, const ss_cubemap *b)
 static void check_other_lobes(int small)
 {
     static const ss_lobe lobes[] = {SS_LOBE_CHARLIE, SS_LOBE_LAMBERT};
-    const int size = small ? 8 : 16;
+    (void)small;
+    const int size = 16; /* Charlie's fast tables need 16 or more (prefilter.c): below, refused */
     ss_error err;
     ss_cubemap src;
     CHECK(ss_builtin_sky(size, &src, &err) == SS_OK);
@@ -82,7 +83,7 @@ int main(void)
     int small = pc_small();
     int psrc = small ? 32 : 64, pout = small ? 8 : 16;
     pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 1e-5);
-    pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_CHARLIE, psrc / 2, pout, 1e-5);
+    pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_CHARLIE, 32, 16, 1e-5); /* Charlie: 16 or more */
     pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_LAMBERT, psrc / 2, pout, 1e-5);
     pc_check_sh(ss_prefilter, SS_METHOD_FAST, SS_LOBE_LAMBERT, psrc / 2, pout, 3e-3);
     /* One lit texel inside a coarse node is weighted at its centroid with its second moment

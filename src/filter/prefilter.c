@@ -173,9 +173,14 @@ static int fast_supports(const ss_prefilter_options *opt)
  * as output texels x source width, the ring of source texels at every output texel's horizon;
  * 128 from 128 measured closer to the reference than convolve in rel_l1, energy and seam, and
  * 20-30x faster). Elsewhere: convolve. */
+/* Below it the cut of Charlie's level 0 (its horizon band) fails: the built-in sky at 8 was 80 %
+ * off the reference at level 0 and 30 % in energy after; at 16 within 1 %. */
+#define CHARLIE_FAST_MIN 16
+
 static int fast_applies(const ss_prefilter_options *opt, int size, int source_size)
 {
-    if (opt->lobe == SS_LOBE_CHARLIE && (long long)size * size * source_size > 128LL * 128 * 128)
+    if (opt->lobe == SS_LOBE_CHARLIE &&
+        ((long long)size * size * source_size > 128LL * 128 * 128 || size < CHARLIE_FAST_MIN))
         return 0;
     return !opt->roughness && fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE && size <= 256;
 }
@@ -221,6 +226,9 @@ static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt
     if (!fast_supports(opt))
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast supports GGX with karis weighting, "
                                                      "Charlie and Lambert (use --method convolve)");
+    if (opt->lobe == SS_LOBE_CHARLIE && size < CHARLIE_FAST_MIN)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast takes Charlie outputs of %d or more "
+                                                     "(use --method convolve)", CHARLIE_FAST_MIN);
     ss_cubemap resampled;
     const ss_cubemap *use;
     ss_status st = fast_source(src, size, &resampled, &use, err);
