@@ -48,14 +48,16 @@ fuzz: deps
 # leak fails the test (exit 99: the CLI itself exits 1 on bad input, which tests expect). Programs
 # that run the CLI are traced into it; system tools (bash, node) are not. SS_SANITIZED=1 and
 # SS_VALGRIND=1 shrink the heavier tests. test_install (cmake and cc building a consumer) is
-# left out: memcheck would trace bash itself, which leaks when a script exits early.
+# left out: memcheck would trace bash itself, which leaks when a script exits early; so are the
+# scripts that skip themselves under SS_VALGRIND at once (Vulkan's driver, Python, Chromium are
+# not ours to check: test_gpu_cli, test_gpu_validation, test_python, test_engines).
 VALGRIND_OPTS = --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
   --show-leak-kinds=definite,indirect --track-origins=no --trace-children=yes \
   --trace-children-skip=/usr/*,/bin/*,/sbin/* --quiet
 test-valgrind: deps tests/js/node_modules
 	cmake -S . -B $(VALGRIND_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSPLITSUM_BENCH=OFF -DCMAKE_C_FLAGS=-O1
 	cmake --build $(VALGRIND_BUILD) -j $(JOBS)
-	cd $(VALGRIND_BUILD) && SS_SANITIZED=1 SS_VALGRIND=1 ctest -T memcheck -E "^test_install$$" -j $(JOBS) --output-on-failure \
+	cd $(VALGRIND_BUILD) && SS_SANITIZED=1 SS_VALGRIND=1 ctest -T memcheck -E "^(test_install|test_gpu_cli|test_gpu_validation|test_python|test_engines)$$" -j $(JOBS) --output-on-failure \
 	  --overwrite MemoryCheckCommand=$$(command -v valgrind) \
 	  --overwrite "MemoryCheckCommandOptions=$(VALGRIND_OPTS)"
 
