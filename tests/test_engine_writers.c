@@ -14,20 +14,6 @@
 #include "splitsum/prefilter.h"
 #include "testutil.h"
 
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return NULL;
-    fseek(fp, 0, SEEK_END);
-    long len = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    unsigned char *b = malloc(len > 0 ? (size_t)len : 1);
-    *n = b && len > 0 ? fread(b, 1, (size_t)len, fp) : 0;
-    fclose(fp);
-    return b;
-}
-
 static void check_schedules(void)
 {
     CHECK(ss_engine_levels(SS_ENGINE_FILAMENT, 256) == 5 && ss_engine_levels(SS_ENGINE_FILAMENT, 64) == 3);
@@ -93,7 +79,7 @@ static void check_files(const ss_cubemap *cm, const ss_sh *e)
     size_t n = 0;
     test_tmp_path("engine_writers.ktx", path, sizeof path);
     CHECK(ss_save_filament_ktx(path, cm, e, NULL) == SS_OK);
-    unsigned char *b = slurp(path, &n);
+    unsigned char *b = test_read_file(path, &n);
     CHECK(b && n > 64 && memcmp(b, "\xabKTX 11\xbb\r\n\x1a\n", 12) == 0);
     if (b && n > 64) {
         CHECK(ss_get_u32(b + 16) == 0x8C3A && ss_get_u32(b + 24) == 0x1907 && ss_get_u32(b + 36) == 16);
@@ -108,7 +94,7 @@ static void check_files(const ss_cubemap *cm, const ss_sh *e)
     free(b);
     test_tmp_path("engine_writers.env", path, sizeof path);
     CHECK(ss_save_babylon_env(path, cm, e, NULL) == SS_OK);
-    b = slurp(path, &n);
+    b = test_read_file(path, &n);
     CHECK(b && n > 8 && memcmp(b, "\x86\x16\x87\x96\xf6\xd6\x96\x36", 8) == 0);
     CHECK(b && memchr(b + 8, 0, n - 8) && strstr((const char *)b + 8, "\"lodGenerationScale\":0.8"));
     free(b);
@@ -117,7 +103,7 @@ static void check_files(const ss_cubemap *cm, const ss_sh *e)
     test_tmp_path("", dir, sizeof dir);
     CHECK(ss_save_gltf_ibl(dir, "engine_writers", cm, e, NULL) == SS_OK);
     snprintf(path, sizeof path, "%s/engine_writers.gltf", dir);
-    b = slurp(path, &n);
+    b = test_read_file(path, &n);
     CHECK(b && strstr((const char *)b, "\"EXT_lights_image_based\"") && strstr((const char *)b, "\"specularImageSize\": 16"));
     free(b);
 

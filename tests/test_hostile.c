@@ -28,20 +28,6 @@ static int write_bytes(const char *path, const void *data, size_t n)
     return fclose(fp) == 0 && ok;
 }
 
-static unsigned char *read_all(const char *path, size_t *n)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return NULL;
-    fseek(fp, 0, SEEK_END);
-    long len = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    unsigned char *buf = malloc(len > 0 ? (size_t)len : 1);
-    *n = buf && fread(buf, 1, (size_t)len, fp) == (size_t)len ? (size_t)len : 0;
-    fclose(fp);
-    return buf;
-}
-
 static int exists(const char *path)
 {
     struct stat st;
@@ -142,7 +128,7 @@ static void attack(const char *name, const void *data, size_t n, const char *ext
         snprintf(errf, sizeof errf, "%s/stderr.txt", dir);
         int st = run_cli(argv, errf);
         size_t en = 0;
-        unsigned char *msg = read_all(errf, &en);
+        unsigned char *msg = test_read_file(errf, &en);
         char *text = msg ? calloc(en + 1, 1) : NULL;
         if (text)
             memcpy(text, msg, en);
@@ -207,7 +193,7 @@ int main(void)
         snprintf(path, sizeof path, "%s/valid.%s", dir, exts[e]);
         CHECK(ss_save_cubemap(path, &sky, &so, &err) == SS_OK);
         size_t n = 0;
-        unsigned char *buf = read_all(path, &n);
+        unsigned char *buf = test_read_file(path, &n);
         CHECK(buf && n > 128);
         if (buf && n > 128) {
             attack_mutations(exts[e], buf, n, exts[e]);
@@ -251,7 +237,7 @@ int main(void)
         CHECK(ss_save_cubemap(path, &sky, &so, &err) == SS_OK);
         snprintf(path, sizeof path, "%s/face_L0_px.%s", dir, exts2[e]);
         size_t n = 0;
-        unsigned char *buf = read_all(path, &n);
+        unsigned char *buf = test_read_file(path, &n);
         CHECK_MSG(buf && n > 32, "%s", path);
         if (buf && n > 32)
             attack_mutations(exts2[e], buf, n, exts2[e]);

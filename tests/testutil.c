@@ -46,3 +46,18 @@ int test_skip(const char *name, const char *why)
     printf("%s: skipped: %s\n", name, why);
     return 77;
 }
+
+unsigned char *test_read_file(const char *path, size_t *n)
+{
+    FILE *fp = fopen(path, "rb");
+    *n = 0;
+    if (!fp)
+        return NULL;
+    fseek(fp, 0, SEEK_END);
+    long len = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    unsigned char *buf = malloc(len > 0 ? (size_t)len : 1);
+    *n = buf && len > 0 && fread(buf, 1, (size_t)len, fp) == (size_t)len ? (size_t)len : 0;
+    fclose(fp);
+    return buf;
+}
