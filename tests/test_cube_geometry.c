@@ -124,6 +124,35 @@ int main(void)
         }
         ss_cubemap_free(&odd);
     }
+    /* A halving is the solid-angle-weighted mean of four children, each weight
+     * ss_texel_solid_angle: the pyramid's shared corner rows must give those very bits. */
+    {
+        ss_cubemap p;
+        CHECK(ss_cubemap_alloc(&p, 64, 0, &err) == SS_OK);
+        fill_smooth(&p);
+        ss_cubemap_build_mips(&p, 0);
+        int bad = 0;
+        for (int k = 1; k < p.levels; k++) {
+            int w = ss_level_size(64, k), pw = 2 * w;
+            for (int f = 0; f < 6; f++)
+                for (int y = 0; y < w; y++)
+                    for (int x = 0; x < w; x++) {
+                        double om[4];
+                        const float *c[4];
+                        for (int q = 0; q < 4; q++) {
+                            om[q] = ss_texel_solid_angle(2 * x + (q & 1), 2 * y + (q >> 1), pw);
+                            c[q] = ss_cubemap_texel(&p, k - 1, f, 2 * x + (q & 1), 2 * y + (q >> 1));
+                        }
+                        double inv = 1.0 / (om[0] + om[1] + om[2] + om[3]);
+                        const float *o = ss_cubemap_texel(&p, k, f, x, y);
+                        for (int i = 0; i < 3; i++)
+                            bad += o[i] != (float)((om[0] * c[0][i] + om[1] * c[1][i] + om[2] * c[2][i] +
+                                                    om[3] * c[3][i]) * inv);
+                    }
+        }
+        CHECK_MSG(bad == 0, "%d pyramid texels differ from the per-texel solid-angle mean", bad);
+        ss_cubemap_free(&p);
+    }
     /* Trilinear at an integer lod equals bilinear of that level. */
     float d[3] = {0.3f, -0.5f, 0.8f}, t[4], bl[4];
     ss_cubemap_sample_trilinear(&cm, 2.0f, d, t);

@@ -2,6 +2,8 @@
 #include "splitsum/cubemap.h"
 
 #include <math.h>
+
+#include "core/resample_area.h"
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -160,10 +162,12 @@ int ss_dir_to_texel(const float dir[3], int w, double *u, double *v)
 
 /* Solid angle subtended by the rectangle [0,x]x[0,y] of the plane at distance 1:
  * AMD CubeMapGen, "AreaElement". */
-static double area_element(double x, double y)
+double ss_face_area_element(double x, double y)
 {
     return atan2(x * y, sqrt(x * x + y * y + 1.0));
 }
+
+#define area_element ss_face_area_element
 
 double ss_face_rect_solid_angle(double s0, double t0, double s1, double t1)
 {

@@ -1,5 +1,7 @@
 /* Mip pyramid by solid-angle-weighted averaging (box: plain averaging, as HDRP). */
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "core/resample_area.h"
 #include "splitsum/cubemap.h"
@@ -39,6 +41,38 @@ static void area_resample(const float *src, int sw, float *dst, int dw, int box,
         }
 }
 
+/* Parent row y of level k from level k-1; corner: the corner terms of the children's rows 2y,
+ * 2y + 1, 2y + 2 (or NULL: per texel, or box weights). */
+static void halve_row(ss_cubemap *cm, int k, int y, int box, const double *corner)
+{
+    int w = ss_level_size(cm->size, k), pw = 2 * w;
+    const double *c0 = corner, *c1 = corner ? corner + (pw + 1) : NULL, *c2 = corner ? corner + 2 * (pw + 1) : NULL;
+    for (int x = 0; x < w; x++) {
+        double om[4] = {1, 1, 1, 1};
+        if (corner) {
+            int a = 2 * x, b = 2 * x + 1, c = 2 * x + 2;
+            om[0] = c0[a] - c1[a] - c0[b] + c1[b];
+            om[1] = c0[b] - c1[b] - c0[c] + c1[c];
+            om[2] = c1[a] - c2[a] - c1[b] + c2[b];
+            om[3] = c1[b] - c2[b] - c1[c] + c2[c];
+        } else if (!box) {
+            om[0] = ss_texel_solid_angle(2 * x, 2 * y, pw);
+            om[1] = ss_texel_solid_angle(2 * x + 1, 2 * y, pw);
+            om[2] = ss_texel_solid_angle(2 * x, 2 * y + 1, pw);
+            om[3] = ss_texel_solid_angle(2 * x + 1, 2 * y + 1, pw);
+        }
+        double inv = 1.0 / (om[0] + om[1] + om[2] + om[3]);
+        for (int f = 0; f < 6; f++) {
+            const float *p = cm->level[k - 1] + (((size_t)f * pw + 2 * (size_t)y) * pw + 2 * (size_t)x) * 4;
+            const float *c[4] = {p, p + 4, p + 4 * (size_t)pw, p + 4 * (size_t)pw + 4};
+            float *o = cm->level[k] + (((size_t)f * w + (size_t)y) * w + (size_t)x) * 4;
+            for (int i = 0; i < 3; i++)
+                o[i] = (float)((om[0] * c[0][i] + om[1] * c[1][i] + om[2] * c[2][i] + om[3] * c[3][i]) * inv);
+            o[3] = 1.0f;
+        }
+    }
+}
+
 /* A parent of width w over children of odd width pw. */
 static void downsample_general(ss_cubemap *cm, int k, int box)
 {
@@ -59,6 +93,37 @@ void ss_area_resample_rows(const float *src, int sw, float *dst, int dw, int fac
     area_resample(src, sw, dst, dw, 0, face, y0, y1);
 }
 
+/* Level k (width w) from level k-1 (width 2w): each parent the solid-angle-weighted mean of its
+ * four children. The children's solid angles come from rows of corner terms (pw + 1 per row,
+ * three rows per parent row), a quarter of the atan2 calls of a per-texel evaluation, summed in
+ * ss_face_rect_solid_angle's order, so the bits are the same. */
+static void corner_row(double *row, int pw, int r)
+{
+    double inv = 2.0 / pw;
+    for (int j = 0; j <= pw; j++)
+        row[j] = ss_face_area_element(j * inv - 1.0, r * inv - 1.0);
+}
+
+static void halve(ss_cubemap *cm, int k, int box)
+{
+    int w = ss_level_size(cm->size, k), pw = 2 * w;
+    size_t n = (size_t)pw + 1;
+    /* box weights need no corners; without memory for three rows, the per-texel form */
+    double *corner = box ? NULL : malloc(sizeof(double) * 3 * n);
+    if (corner)
+        corner_row(corner, pw, 0);
+    for (int y = 0; y < w; y++) {
+        if (corner) {
+            corner_row(corner + n, pw, 2 * y + 1);
+            corner_row(corner + 2 * n, pw, 2 * y + 2);
+        }
+        halve_row(cm, k, y, box, corner);
+        if (corner) /* the last corner row is the next parent row's first */
+            memcpy(corner, corner + 2 * n, sizeof(double) * n);
+    }
+    free(corner);
+}
+
 static void build(ss_cubemap *cm, int first, int box)
 {
     for (int k = first + 1; k < cm->levels; k++) {
@@ -73,28 +138,7 @@ static void build(ss_cubemap *cm, int first, int box)
             downsample_general(cm, k, box);
             continue;
         }
-        for (int y = 0; y < w; y++)
-            for (int x = 0; x < w; x++) {
-                double om[4] = {1, 1, 1, 1};
-                if (!box) {
-                    om[0] = ss_texel_solid_angle(2 * x, 2 * y, pw);
-                    om[1] = ss_texel_solid_angle(2 * x + 1, 2 * y, pw);
-                    om[2] = ss_texel_solid_angle(2 * x, 2 * y + 1, pw);
-                    om[3] = ss_texel_solid_angle(2 * x + 1, 2 * y + 1, pw);
-                }
-                double inv = 1.0 / (om[0] + om[1] + om[2] + om[3]);
-                for (int f = 0; f < 6; f++) {
-                    const float *c[4] = {ss_cubemap_texel(cm, k - 1, f, 2 * x, 2 * y),
-                                         ss_cubemap_texel(cm, k - 1, f, 2 * x + 1, 2 * y),
-                                         ss_cubemap_texel(cm, k - 1, f, 2 * x, 2 * y + 1),
-                                         ss_cubemap_texel(cm, k - 1, f, 2 * x + 1, 2 * y + 1)};
-                    float *o = ss_cubemap_texel(cm, k, f, x, y);
-                    for (int i = 0; i < 3; i++)
-                        o[i] = (float)((om[0] * c[0][i] + om[1] * c[1][i] + om[2] * c[2][i] + om[3] * c[3][i]) *
-                                       inv);
-                    o[3] = 1.0f;
-                }
-            }
+        halve(cm, k, box);
     }
 }
 

@@ -58,12 +58,21 @@ typedef struct digest {
 
 static void digest_init(digest *h) { memset(h, 0, sizeof *h); }
 
-static void digest_block(uint64_t *a, uint64_t *b, const unsigned char *p)
+/* nblocks whole blocks into the lane sums (locals, so that the compiler keeps them in vector
+ * registers: the 16-200 MB a cache holds are summed on every read). */
+static void digest_blocks(uint64_t *ha, uint64_t *hb, const unsigned char *p, size_t nblocks)
 {
-    uint32_t w[LANES];
-    memcpy(w, p, sizeof w);
+    uint64_t a[LANES], b[LANES];
     for (int k = 0; k < LANES; k++)
-        a[k] += w[k], b[k] += a[k];
+        a[k] = ha[k], b[k] = hb[k];
+    for (size_t i = 0; i < nblocks; i++, p += BLOCK)
+        for (int k = 0; k < LANES; k++) {
+            uint32_t w;
+            memcpy(&w, p + 4 * k, sizeof w);
+            a[k] += w, b[k] += a[k];
+        }
+    for (int k = 0; k < LANES; k++)
+        ha[k] = a[k], hb[k] = b[k];
 }
 
 static void digest_add(digest *h, const void *data, size_t n)
@@ -77,16 +86,10 @@ static void digest_add(digest *h, const void *data, size_t n)
         p += take, n -= take;
         if (have + take < BLOCK)
             return;
-        digest_block(h->a, h->b, h->tail);
+        digest_blocks(h->a, h->b, h->tail, 1);
     }
-    uint64_t a[LANES], b[LANES];
-    memcpy(a, h->a, sizeof a);
-    memcpy(b, h->b, sizeof b);
-    for (; n >= BLOCK; p += BLOCK, n -= BLOCK)
-        digest_block(a, b, p);
-    memcpy(h->a, a, sizeof a);
-    memcpy(h->b, b, sizeof b);
-    memcpy(h->tail, p, n);
+    digest_blocks(h->a, h->b, p, n / BLOCK);
+    memcpy(h->tail, p + n / BLOCK * BLOCK, n % BLOCK);
 }
 
 static uint64_t digest_final(const digest *h)
@@ -95,7 +98,7 @@ static uint64_t digest_final(const digest *h)
     size_t have = (size_t)(t.bytes % BLOCK);
     if (have) {
         memset(t.tail + have, 0, BLOCK - have);
-        digest_block(t.a, t.b, t.tail);
+        digest_blocks(t.a, t.b, t.tail, 1);
     }
     uint64_t v = t.bytes;
     for (int k = 0; k < LANES; k++) {
@@ -243,16 +246,23 @@ ss_status ss_fast_filter_save(const ss_fast_filter *cf, const char *path, ss_err
     return ss_atomic_commit(&af, err);
 }
 
+/* Nonzero when one of v[0..n) is not a multiple of 4 below lim (a word offset of a node record
+ * of 4 words): branch-free, so the compiler vectorises the scan of the whole table. */
+static uint32_t any_bad(const uint32_t *v, size_t n, uint64_t lim)
+{
+    uint32_t l = lim > UINT32_MAX ? UINT32_MAX : (uint32_t)lim, bad = 0;
+    for (size_t i = 0; i < n; i++)
+        bad |= (v[i] & 3u) | (uint32_t)(v[i] >= l);
+    return bad;
+}
+
 /* Every offset and index the gathers follow, in range. */
 static int tables_valid(const ss_fast_filter *f, const uint64_t *n)
 {
     size_t nodes = f->pyr.off[f->plevels], n0 = f->pyr.off[1], nu = f->pyr.nu;
-    for (size_t k = 0; k < nodes; k++)
-        for (int face = 0; face < 6; face++) {
-            uint32_t v = f->perm[8 * k + face];
-            if (v % 4 || v / 4 >= (k < n0 ? n0 : nu))
-                return 0;
-        }
+    /* 8 words per node: the six faces' offsets, then two zeros */
+    if (any_bad(f->perm, 8 * n0, 4 * (uint64_t)n0) || any_bad(f->perm + 8 * n0, 8 * (nodes - n0), 4 * (uint64_t)nu))
+        return 0;
     for (int l = 0; l < f->levels; l++) {
         const ss_fast_level *lv = &f->lv[l];
         if (!lv->start)
@@ -260,14 +270,15 @@ static int tables_valid(const ss_fast_filter *f, const uint64_t *n)
         size_t tex = (size_t)lv->w * lv->w;
         if (lv->start[0] != 0 || lv->start[tex] != n[l])
             return 0;
+        uint32_t bad = 0;
         for (size_t t = 0; t < tex; t++) {
             uint32_t a = lv->start[t], b = lv->split[t], e = lv->start[t + 1];
             if (a > b || b > e || (e - b) % SS_FAST_BLOCK)
                 return 0;
-            for (uint32_t j = a; j < e; j++)
-                if (lv->idx[j] % 4 || lv->idx[j] / 4 >= (j < b ? n0 : nu))
-                    return 0;
+            bad |= any_bad(lv->idx + a, b - a, 4 * (uint64_t)n0) | any_bad(lv->idx + b, e - b, 4 * (uint64_t)nu);
         }
+        if (bad)
+            return 0;
     }
     return 1;
 }

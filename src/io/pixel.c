@@ -155,6 +155,17 @@ void ss_pack_texels(ss_pixel_format fmt, const float *src, int channels, size_t 
 {
     const float hmax = 65504.0f, fmax = 3.402823466e38f;
     size_t bpp = ss_pixel_bytes(fmt);
+    if (fmt == SS_PIXEL_RGBA16F && channels == 4) { /* the common case, in rows */
+        enum { ROW = 256 };
+        float row[4 * ROW];
+        for (size_t i = 0; i < n; i += ROW) {
+            size_t m = n - i < ROW ? n - i : ROW;
+            for (size_t k = 0; k < 4 * m; k++)
+                row[k] = clean(src[4 * i + k], -hmax, hmax);
+            ss_floats_to_halves(row, out + i * bpp, 4 * m, 0);
+        }
+        return;
+    }
     for (size_t i = 0; i < n; i++) {
         const float *s = src + i * (size_t)channels;
         float c[4] = {s[0], channels > 1 ? s[1] : 0.0f, channels > 2 ? s[2] : 0.0f, channels > 3 ? s[3] : 1.0f};
@@ -192,6 +203,10 @@ void ss_pack_texels(ss_pixel_format fmt, const float *src, int channels, size_t 
 void ss_unpack_texels(ss_pixel_format fmt, const unsigned char *src, size_t n, float *rgba)
 {
     size_t bpp = ss_pixel_bytes(fmt);
+    if (fmt == SS_PIXEL_RGBA16F) {
+        ss_halves_to_floats(src, rgba, 4 * n, 0);
+        return;
+    }
     for (size_t i = 0; i < n; i++) {
         const unsigned char *s = src + i * bpp;
         float *o = rgba + 4 * i;
