@@ -3,6 +3,7 @@
 
 #include <math.h>
 
+#include "core/memory.h"
 #include "core/resample_area.h"
 #include <stdint.h>
 #include <stdlib.h>
@@ -51,7 +52,7 @@ ss_status ss_cubemap_alloc(ss_cubemap *cm, int size, int levels, ss_error *err)
     if (bytes == 0)
         return ss_error_set(err, SS_ERR_LIMIT, "cubemap: %d faces with %d levels overflow memory sizes",
                             size, levels);
-    float *data = malloc(bytes);
+    float *data = ss_alloc_large(bytes);
     if (!data)
         return ss_error_set(err, SS_ERR_NOMEM, "cubemap: cannot allocate %zu bytes", bytes);
     size_t n = bytes / sizeof(float);

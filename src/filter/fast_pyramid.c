@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "fast_pyramid.h"
+#include "core/memory.h"
 
 enum { PR, PG, PB, PY, M1X, M1Y, M1Z, M2XX, M2YY, M2ZZ, M2XY, M2XZ, M2YZ, PYR_RUN };
 enum { OX, OY, OZ, DX, DY, DZ, MO, PYR_GEO };
@@ -18,7 +19,7 @@ static const int pair[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
  * alignment half the records did, depending on the heap: 10-20 % of the gather's time). */
 static void *alloc_lines(size_t bytes)
 {
-    return aligned_alloc(64, (bytes + 63) / 64 * 64);
+    return ss_alloc_large(bytes);
 }
 
 static size_t parent_index(const ss_fast_pyramid *p, int lvl, int face, int x, int y)
@@ -58,10 +59,10 @@ ss_status ss_fast_pyramid_alloc(ss_fast_pyramid *p, int w0, int levels, const si
     size_t n0 = p->off[1], nu = p->off[p->levels] - n0, nu1 = nu ? nu : 1;
     p->nu = nu;
     size_t nf = (size_t)p->w0 * p->w0;
-    p->lev0 = malloc(nf * PYR_LEV0 * sizeof(float));
-    p->rows = malloc((size_t)6 * 2 * PYR_ROW * p->w0 * sizeof(float));
-    p->run = malloc(nu1 * PYR_RUN * sizeof(float));
-    p->geo = malloc(nu1 * PYR_GEO * sizeof(float));
+    p->lev0 = ss_alloc_large(nf * PYR_LEV0 * sizeof(float));
+    p->rows = ss_alloc_large((size_t)6 * 2 * PYR_ROW * p->w0 * sizeof(float));
+    p->run = ss_alloc_large(nu1 * PYR_RUN * sizeof(float));
+    p->geo = ss_alloc_large(nu1 * PYR_GEO * sizeof(float));
     p->gpyr = alloc_lines(nu1 * SS_FAST_GNODE * sizeof(uint32_t));
     if (!p->lev0 || !p->rows || !p->run || !p->geo || !p->gpyr)
         goto nomem;
