@@ -60,8 +60,35 @@ static void digest_init(digest *h) { memset(h, 0, sizeof *h); }
 
 /* nblocks whole blocks into the lane sums (locals, so that the compiler keeps them in vector
  * registers: the 16-200 MB a cache holds are summed on every read). */
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+/* The same sums on AVX2: lanes 0-3 and 4-7 of a block widened to 64 bits, two registers each. */
+__attribute__((target("avx2"))) static void digest_blocks_avx2(uint64_t *ha, uint64_t *hb, const unsigned char *p,
+                                                               size_t nblocks)
+{
+    __m256i a0 = _mm256_loadu_si256((const __m256i *)ha), a1 = _mm256_loadu_si256((const __m256i *)(ha + 4));
+    __m256i b0 = _mm256_loadu_si256((const __m256i *)hb), b1 = _mm256_loadu_si256((const __m256i *)(hb + 4));
+    for (size_t i = 0; i < nblocks; i++, p += BLOCK) {
+        __m256i w = _mm256_loadu_si256((const __m256i *)p);
+        a0 = _mm256_add_epi64(a0, _mm256_cvtepu32_epi64(_mm256_castsi256_si128(w)));
+        a1 = _mm256_add_epi64(a1, _mm256_cvtepu32_epi64(_mm256_extracti128_si256(w, 1)));
+        b0 = _mm256_add_epi64(b0, a0);
+        b1 = _mm256_add_epi64(b1, a1);
+    }
+    _mm256_storeu_si256((__m256i *)ha, a0), _mm256_storeu_si256((__m256i *)(ha + 4), a1);
+    _mm256_storeu_si256((__m256i *)hb, b0), _mm256_storeu_si256((__m256i *)(hb + 4), b1);
+}
+#define HAVE_DIGEST_AVX2 1
+#endif
+
 static void digest_blocks(uint64_t *ha, uint64_t *hb, const unsigned char *p, size_t nblocks)
 {
+#ifdef HAVE_DIGEST_AVX2
+    if (nblocks >= 64 && __builtin_cpu_supports("avx2")) {
+        digest_blocks_avx2(ha, hb, p, nblocks);
+        return;
+    }
+#endif
     uint64_t a[LANES], b[LANES];
     for (int k = 0; k < LANES; k++)
         a[k] = ha[k], b[k] = hb[k];
