@@ -13,6 +13,7 @@
 #include "bake_targets.h"
 #include "commands.h"
 #include "device.h"
+#include "splitsum/fastfilter.h"
 #include "splitsum/lookup.h"
 #include "signals.h"
 #include "splitsum/io.h"
@@ -26,15 +27,19 @@
 static void bake_usage(FILE *out)
 {
     fprintf(out,
-            "usage: splitsum bake [IN] -o DIR [options]\n"
-            "  IN                  environment (default: the built-in procedural sky)\n"
+            "usage: splitsum bake [IN ...] -o DIR [options]\n"
+            "  IN                  environment (default: the built-in procedural sky); several\n"
+            "                      probes go to DIR/<name>/ each (name: the file's, less its\n"
+            "                      extension), sharing the fast method's tables; the first that\n"
+            "                      fails stops the run (the ones before it stay complete)\n"
             "  -o DIR              output folder (created if missing)\n"
             "  --size N            GGX cube face size (default: 256 for the built-in sky, else the\n"
             "                      source face size, for an equirect of width W the power of two\n"
             "                      nearest W/4, capped at 256; an equirect is integrated on a cube\n"
             "                      at its own detail, about W/2)\n"
             "  --charlie-size N    Charlie cube face size (default min(size, 128), the fast method's\n"
-            "                      default range: its tables take ~640 MB at 128, docs/fast.md)\n"            "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
+            "                      default range: its tables take ~640 MB at 128, docs/fast.md)\n"
+            "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
             "  --lut-size N        DFG table size (default 128)\n"
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
@@ -49,6 +54,29 @@ static void bake_usage(FILE *out)
 }
 
 /* The fitted lookup's tables, 1 and 2 taps: file names indexed by taps - 1. */
+#define MAX_PROBES 256
+
+/* The options of a call, shared by every probe it bakes. */
+typedef struct bake_args {
+    int size, charlie_size, lambert_size, lut_size, threads, quiet, no_cache, device;
+    double rotate;
+    unsigned targets;
+} bake_args;
+
+/* DIR/NAME for input `in`: NAME its file name less the extension (builtin:sky -> sky). */
+static int probe_dir(const char *dir, const char *in, char *buf, size_t n)
+{
+    const char *base = strrchr(in, '/');
+    base = base ? base + 1 : in;
+    if (strncmp(in, "builtin:", 8) == 0)
+        base = in + 8;
+    const char *dot = strrchr(base, '.');
+    int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
+    size_t dl = strlen(dir);
+    int w = snprintf(buf, n, "%s%s%.*s", dir, dl && dir[dl - 1] == '/' ? "" : "/", len, base);
+    return w > 0 && (size_t)w < n;
+}
+
 static const char *const lookup_files[2] = {"lookup.ktx2", "lookup2.ktx2"};
 
 /* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
@@ -246,69 +274,13 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
     return SS_OK;
 }
 
-int cmd_bake(int argc, char **argv)
+/* One probe into `dir`. ctx: the fast method's contexts of GGX, Charlie and Lambert, kept across
+ * the probes of one call (a context is rebuilt only when a probe needs other tables). */
+static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast_filter *ctx[3])
 {
-    const char *in = NULL, *dir = NULL, *v;
-    int size = 0, charlie_size = 0, lambert_size = 0, lut_size = 128, threads = 0, quiet = 0, no_cache = 0,
-        device = CLI_DEVICE_CPU;
-    double rotate = 0.0;
-    unsigned targets = 0;
-    for (int i = 1; i < argc; i++) {
-        int r;
-        if (cli_is_help(argv[i])) {
-            bake_usage(stdout);
-            return CLI_OK;
-        }
-        if ((r = cli_opt(argc, argv, &i, "-o", &v)) != 0) {
-            if (r < 0)
-                return CLI_USAGE;
-            dir = v;
-        } else if ((r = cli_opt(argc, argv, &i, "--size", &v)) != 0) {
-            if (r < 0 || !cli_int("--size", v, 1, 4096, &size))
-                return CLI_USAGE;
-        } else if ((r = cli_opt(argc, argv, &i, "--charlie-size", &v)) != 0) {
-            if (r < 0 || !cli_int("--charlie-size", v, 1, 4096, &charlie_size))
-                return CLI_USAGE;
-        } else if ((r = cli_opt(argc, argv, &i, "--lambert-size", &v)) != 0) {
-            if (r < 0 || !cli_int("--lambert-size", v, 1, 4096, &lambert_size))
-                return CLI_USAGE;
-        } else if ((r = cli_opt(argc, argv, &i, "--lut-size", &v)) != 0) {
-            if (r < 0 || !cli_int("--lut-size", v, 1, 4096, &lut_size))
-                return CLI_USAGE;
-        } else if ((r = cli_opt(argc, argv, &i, "--threads", &v)) != 0) {
-            if (r < 0 || !cli_int("--threads", v, 0, 1024, &threads))
-                return CLI_USAGE;
-        } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
-            if (r < 0 || !cli_float("--rotate", v, -36000.0, 36000.0, &rotate))
-                return CLI_USAGE;
-        } else if ((r = cli_opt(argc, argv, &i, "--device", &v)) != 0) {
-            if (r < 0 || (device = cli_parse_device("--device", v)) < 0)
-                return CLI_USAGE;
-        } else if ((r = cli_opt(argc, argv, &i, "--target", &v)) != 0) {
-            if (r < 0 || !bake_parse_targets(v, &targets))
-                return CLI_USAGE;
-        } else if (cli_flag(argv, i, "--quiet")) {
-            quiet = 1;
-        } else if (cli_flag(argv, i, "--no-cache")) {
-            no_cache = 1;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            cli_error("bake: unknown option '%s'", argv[i]);
-            bake_usage(stderr);
-            return CLI_USAGE;
-        } else if (!in) {
-            in = argv[i];
-        } else {
-            cli_error("bake: more than one input ('%s')", argv[i]);
-            return CLI_USAGE;
-        }
-    }
-    if (!dir) {
-        cli_error("bake: -o DIR is required");
-        bake_usage(stderr);
-        return CLI_USAGE;
-    }
-    if (!targets)
-        targets = BAKE_TARGET_BIT(SS_ENGINE_GENERIC);
+    int size = a->size, charlie_size = a->charlie_size, lambert_size = a->lambert_size, lut_size = a->lut_size,
+        threads = a->threads, quiet = a->quiet, device = a->device;
+    unsigned targets = a->targets;
     const int gen = (targets & BAKE_TARGET_BIT(SS_ENGINE_GENERIC)) != 0;
     progress pg = {.quiet = quiet, .tty = isatty(2), .phases = (gen ? BAKE_PHASES : 1) + bake_target_phases(targets)};
     clock_gettime(CLOCK_MONOTONIC, &pg.t0);
@@ -332,7 +304,7 @@ int cmd_bake(int argc, char **argv)
         ss_load_options lopt;
         ss_load_options_default(&lopt);
         cli_apply_limits(&lopt.limits);
-        lopt.rotate_deg = rotate;
+        lopt.rotate_deg = a->rotate;
         lopt.face_size = SS_FACE_SIZE_DETAIL; /* an equirect is integrated at its own detail (W/2) */
         ss_load_report rep;
         st = ss_load_environment(in, &lopt, &src, &rep, &err);
@@ -382,11 +354,12 @@ int cmd_bake(int argc, char **argv)
     po.progress = progress_cb;
     po.progress_user = &pg;
     char cache[4096];
-    po.cache_dir = no_cache ? NULL : cli_cache_dir(cache, sizeof cache);
+    po.cache_dir = a->no_cache ? NULL : cli_cache_dir(cache, sizeof cache);
     po.warning = cli_warning;
     if (gen && st == SS_OK) {
         progress_phase(&pg, 1, device == CLI_DEVICE_VULKAN ? "ggx (vulkan)" : "ggx");
         po.size = size;
+        po.fast_context = &ctx[0];
         st = bake_cube(&src, &po, device, dir, &cubes[0], &ggx, &err);
         if (st == SS_OK && !quiet && device == CLI_DEVICE_VULKAN)
             fprintf(stderr, "bake: ggx filtered on %s\n", cubes[0].device);
@@ -397,6 +370,7 @@ int cmd_bake(int argc, char **argv)
         st = ss_cubemap_from_level(&src, charlie_size, &small, &err);
         if (st == SS_OK) {
             po.lobe = SS_LOBE_CHARLIE;
+            po.fast_context = &ctx[1];
             po.size = charlie_size < small.size ? charlie_size : small.size;
             st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[1], NULL, &err);
             ss_cubemap_free(&small);
@@ -408,6 +382,7 @@ int cmd_bake(int argc, char **argv)
         st = ss_cubemap_from_level(&src, 2 * lambert_size, &small, &err);
         if (st == SS_OK) {
             po.lobe = SS_LOBE_LAMBERT;
+            po.fast_context = &ctx[2];
             po.size = lambert_size < small.size ? lambert_size : small.size;
             po.levels = 1;
             st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[2], NULL, &err);
@@ -527,4 +502,97 @@ int cmd_bake(int argc, char **argv)
         return cli_exit_interrupted();
     progress_end(&pg);
     return CLI_OK;
+}
+
+int cmd_bake(int argc, char **argv)
+{
+    const char *dir = NULL, *v, *ins[MAX_PROBES];
+    int nin = 0;
+    bake_args a = {.lut_size = 128, .device = CLI_DEVICE_CPU};
+    for (int i = 1; i < argc; i++) {
+        int r;
+        if (cli_is_help(argv[i])) {
+            bake_usage(stdout);
+            return CLI_OK;
+        }
+        if ((r = cli_opt(argc, argv, &i, "-o", &v)) != 0) {
+            if (r < 0)
+                return CLI_USAGE;
+            dir = v;
+        } else if ((r = cli_opt(argc, argv, &i, "--size", &v)) != 0) {
+            if (r < 0 || !cli_int("--size", v, 1, 4096, &a.size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--charlie-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--charlie-size", v, 1, 4096, &a.charlie_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--lambert-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--lambert-size", v, 1, 4096, &a.lambert_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--lut-size", &v)) != 0) {
+            if (r < 0 || !cli_int("--lut-size", v, 1, 4096, &a.lut_size))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--threads", &v)) != 0) {
+            if (r < 0 || !cli_int("--threads", v, 0, 1024, &a.threads))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--rotate", &v)) != 0) {
+            if (r < 0 || !cli_float("--rotate", v, -36000.0, 36000.0, &a.rotate))
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--device", &v)) != 0) {
+            if (r < 0 || (a.device = cli_parse_device("--device", v)) < 0)
+                return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--target", &v)) != 0) {
+            if (r < 0 || !bake_parse_targets(v, &a.targets))
+                return CLI_USAGE;
+        } else if (cli_flag(argv, i, "--quiet")) {
+            a.quiet = 1;
+        } else if (cli_flag(argv, i, "--no-cache")) {
+            a.no_cache = 1;
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            cli_error("bake: unknown option '%s'", argv[i]);
+            bake_usage(stderr);
+            return CLI_USAGE;
+        } else if (nin < MAX_PROBES) {
+            ins[nin++] = argv[i];
+        } else {
+            cli_error("bake: more than %d inputs", MAX_PROBES);
+            return CLI_USAGE;
+        }
+    }
+    if (!dir) {
+        cli_error("bake: -o DIR is required");
+        bake_usage(stderr);
+        return CLI_USAGE;
+    }
+    if (!a.targets)
+        a.targets = BAKE_TARGET_BIT(SS_ENGINE_GENERIC);
+    /* Several probes: DIR/<input's name less its extension>/ each, every name checked first;
+     * one probe (or the built-in sky): DIR itself. */
+    char (*sub)[4096] = nin > 1 ? malloc((size_t)nin * sizeof *sub) : NULL;
+    if (nin > 1 && !sub) {
+        cli_error("bake: out of memory");
+        return CLI_FAIL;
+    }
+    for (int k = 0; k < nin && sub; k++) {
+        int bad = !probe_dir(dir, ins[k], sub[k], sizeof sub[k]);
+        if (bad)
+            cli_error("bake: %s: the output path in %s is too long", ins[k], dir);
+        for (int j = 0; j < k && !bad; j++)
+            if ((bad = !strcmp(sub[j], sub[k])) != 0)
+                cli_error("bake: %s and %s would both be baked into %s", ins[j], ins[k], sub[k]);
+        if (bad) {
+            free(sub);
+            return CLI_USAGE;
+        }
+    }
+    ss_fast_filter *ctx[3] = {NULL, NULL, NULL};
+    int rc = CLI_OK;
+    for (int k = 0; k < (nin ? nin : 1) && rc == CLI_OK; k++) {
+        if (sub && !a.quiet)
+            fprintf(stderr, "bake: %s -> %s\n", ins[k], sub[k]);
+        rc = bake_one(&a, nin ? ins[k] : NULL, sub ? sub[k] : dir, ctx);
+    }
+    for (int k = 0; k < 3; k++)
+        ss_fast_filter_destroy(ctx[k]);
+    free(sub);
+    return rc;
 }

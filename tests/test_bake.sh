@@ -53,6 +53,26 @@ check "grep -q '\"orientation\": \"rd\"' '$out/manifest.json'"
 # again into the existing folder, quietly: no output at all
 "$SPLITSUM" bake -o "$out" --size 16 --lut-size 16 --quiet > "$out.q" 2>&1
 check "[ $? -eq 0 ] && [ ! -s '$out.q' ]"
+# several probes in one call: DIR/<name>/ each, the same files as a bake of each alone
+"$SPLITSUM" convert builtin:sky --size 32 -o "$out.pa.ktx2" --quiet && "$SPLITSUM" convert builtin:sky --size 64 -o "$out.pb.dds" --quiet
+check "[ $? -eq 0 ]"
+"$SPLITSUM" bake "$out.pa.ktx2" "$out.pb.dds" -o "$out.multi" --size 16 --lut-size 16 --quiet
+check "[ $? -eq 0 ]"
+for p in pa pb; do
+    ext=ktx2; [ $p = pb ] && ext=dds
+    "$SPLITSUM" bake "$out.$p.$ext" -o "$out.solo_$p" --size 16 --lut-size 16 --quiet
+    for f in ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json; do
+        check "cmp -s '$out.multi/test_bake.$p/$f' '$out.solo_$p/$f'"
+    done
+done
+# two inputs of one name: refused before anything is written; a bad second input fails the
+# call and leaves the first probe complete
+"$SPLITSUM" bake "$out.pa.ktx2" "$out.pa.ktx2" -o "$out.dup" --size 16 --quiet > /dev/null 2>&1
+check "[ $? -eq 2 ] && [ ! -e '$out.dup' ]"
+printf 'not an image' > "$out.bad.hdr"
+"$SPLITSUM" bake "$out.pa.ktx2" "$out.bad.hdr" -o "$out.part" --size 16 --lut-size 16 --quiet > /dev/null 2> "$out.part.err"
+check "[ $? -eq 1 ] && [ -s '$out.part/test_bake.pa/manifest.json' ] && [ ! -e '$out.part/test_bake.bad' ]"
+check "grep -q 'bad.hdr' '$out.part.err'"
 # usage errors
 "$SPLITSUM" bake --size 16 > /dev/null 2>&1
 check "[ $? -eq 2 ]"
