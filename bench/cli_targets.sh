@@ -7,14 +7,18 @@
 #   (b) 256 from the equirect MAP itself, and cmgen --size=256 of the same file (its own
 #       resampling and a 5-level chain down to 16, cmgen's default: less work than our 9 levels);
 #   (c) Charlie 128 from MAP (timed once, killed after SLOW_S);
-#   (d) the fast method's set-up per size: time and bytes (bench_fast_filter --reps 1).
+#   (d) the fast method's set-up per size: time and bytes (bench_fast_filter --reps 1);
+#   (e) with BIG=1: 512 from a 2k and 1024 from a 4k equirect (MAP upsampled 2x and 4x by
+#       bench/upsample_equirect.py, no more detail than MAP), --method fast, cold and warm, with
+#       the peak resident memory; 1024 should take at most 2 x (4 x the 512 time). Several
+#       minutes and ~7 GB at 1024 cold.
 # "cold": --no-cache (the tables are built in the process); "warm": read from a cache folder
 # filled by one untimed run. Each time is the best of REPS runs (whole process: `date` around it).
 #
 # Environment (all optional):
 #   MAP=$DATA/env/rgbe/blender_sunrise_1k.hdr   a 1k equirect
 #   REPS=5  THREADS=2  SLOW_S=300  BUILD=build  WORK=$(mktemp -d)  DATA=/work/shared/data
-#   SETUP_SIZES="64 128 256 512"
+#   SETUP_SIZES="64 128 256 512"  BIG=0
 set -u
 here=$(cd "$(dirname "$0")/.." && pwd)
 DATA=${DATA:-${SS_SHARED_DATA:-$here/../shared/data}}
@@ -84,6 +88,24 @@ if [ -x "$BUILD/bench_fast_filter" ]; then
     sizes=$(echo $SETUP_SIZES | tr ' ' ',')
     "$BUILD/bench_fast_filter" --map "$MAP" --sizes "$sizes" --threads "$THREADS" --method fast --mapping linear --levels full --reps 1 --budget 60 |
         grep -E '^\|'
+fi
+if [ "${BIG:-0}" = 1 ]; then
+    echo
+    echo "| output | source (upsampled MAP) | cold s | cold peak MB | warm s | warm peak MB |"
+    echo "|---|---|---|---|---|---|"
+    for k in 2 4; do
+        big="$WORK/map_${k}x.hdr" n=$((256 * k))
+        /usr/bin/python3 "$here/bench/upsample_equirect.py" "$MAP" $k "$big" || exit 1
+        row="| $n | ${k}x ($(head -c 200 "$big" | grep -a -m1 -o '+X [0-9]*' | cut -c4-) wide) |"
+        # cold: an empty cache folder (the run builds and writes the tables); warm: read back
+        for pass in cold warm; do
+            t=$( { SPLITSUM_CACHE_DIR="$WORK/cache_$n" /usr/bin/time -f "%e %M" "$S" prefilter "$big" --size $n \
+                   --method fast -o "$WORK/big.ktx2" --threads "$THREADS" --quiet > /dev/null; } 2>&1 | tail -1)
+            row="$row $(echo "$t" | awk '{printf "%.1f | %.0f |", $1, $2 / 1024}')"
+        done
+        rm -rf "$WORK/cache_$n"
+        echo "$row"
+    done
 fi
 echo
 echo "cache folder: $(du -sh "$WORK/cache" | cut -f1) in $(ls "$WORK/cache" | wc -l) files"

@@ -30,7 +30,7 @@ static void usage(FILE *out)
           "  --levels K          number of levels (default: down to 1x1; hdrp: 7)\n"
           "  --weight W          karis (D n.l) | hdrp (D V n.l)\n"
           "  --method M          default | convolve | brdf | env | mis | reference | fast\n"
-          "                      (default: fast for GGX karis and Lambert outputs <= 256 and\n"
+          "                      (default: fast for GGX karis and Lambert outputs <= 512 and\n"
           "                      Charlie up to 128 from 128, else convolve)\n"
           "                      (fast: precomputed sparse weights, GGX karis, Charlie, Lambert,\n"
           "                      ~0.1-0.2 % rel_l1;\n"

@@ -168,8 +168,10 @@ static int fast_supports(const ss_prefilter_options *opt)
 }
 
 /* The default method is the fast one where it applies and was measured (docs/fast.md): GGX
- * with karis weighting and Lambert, outputs up to 256 (GGX's tables grow 4.5x per doubling: 512
- * takes ~45 M weights); Charlie while its tables stay under ~85 M weights (~640 MB: they grow
+ * with karis weighting and Lambert, outputs up to 512 (GGX's tables grow 4.5x per doubling; 512
+ * from a 2k map's 1024 cube: 534 MB of tables, 1.7 GB at the peak of their set-up, 23 s cold and
+ * 2.8 s warm against convolve's 226 s, the two within 0.1 % rel_l1 per level; 1024 from 2048
+ * peaks at 6.6 GB, so it takes --method fast); Charlie while its tables stay under ~85 M weights (~640 MB: they grow
  * as output texels x source width, the ring of source texels at every output texel's horizon;
  * 128 from 128 measured closer to the reference than convolve in rel_l1, energy and seam, and
  * 20-30x faster). Elsewhere: convolve. */
@@ -182,7 +184,7 @@ static int fast_applies(const ss_prefilter_options *opt, int size, int source_si
     if (opt->lobe == SS_LOBE_CHARLIE &&
         ((long long)size * size * source_size > 128LL * 128 * 128 || size < CHARLIE_FAST_MIN))
         return 0;
-    return !opt->roughness && fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE && size <= 256;
+    return !opt->roughness && fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE && size <= 512;
 }
 
 /* The fast method's tables take the output times a power of two, or any source whose exact
