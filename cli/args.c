@@ -169,3 +169,17 @@ void cli_warning(void *user, const char *message)
     (void)user;
     fprintf(stderr, "splitsum: warning: %s\n", message);
 }
+
+int cli_output_for(const char *dir, const char *in, const char *ext, char *buf, size_t n)
+{
+    const char *base = strrchr(in, '/');
+    base = base ? base + 1 : in;
+    if (strncmp(in, "builtin:", 8) == 0)
+        base = in + 8;
+    const char *dot = strrchr(base, '.');
+    int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
+    size_t dl = strlen(dir);
+    int w = snprintf(buf, n, "%s%s%.*s%s%s", dir, dl && dir[dl - 1] == '/' ? "" : "/", len, base, ext ? "." : "",
+                     ext ? ext : "");
+    return w > 0 && (size_t)w < n;
+}

@@ -54,5 +54,10 @@ void cli_apply_limits(ss_limits *lim);
  * none can be named. */
 const char *cli_cache_dir(char *buf, size_t n);
 
+/* DIR/NAME.EXT into buf for input `in` (NAME: its file name less the extension; builtin:sky ->
+ * sky), or DIR/NAME when ext is NULL: the per-input outputs of a call with several inputs. 0
+ * when it does not fit. */
+int cli_output_for(const char *dir, const char *in, const char *ext, char *buf, size_t n);
+
 /* ss_prefilter_options.warning for the commands: "splitsum: warning: MESSAGE" on stderr. */
 void cli_warning(void *user, const char *message);

@@ -63,20 +63,6 @@ typedef struct bake_args {
     unsigned targets;
 } bake_args;
 
-/* DIR/NAME for input `in`: NAME its file name less the extension (builtin:sky -> sky). */
-static int probe_dir(const char *dir, const char *in, char *buf, size_t n)
-{
-    const char *base = strrchr(in, '/');
-    base = base ? base + 1 : in;
-    if (strncmp(in, "builtin:", 8) == 0)
-        base = in + 8;
-    const char *dot = strrchr(base, '.');
-    int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
-    size_t dl = strlen(dir);
-    int w = snprintf(buf, n, "%s%s%.*s", dir, dl && dir[dl - 1] == '/' ? "" : "/", len, base);
-    return w > 0 && (size_t)w < n;
-}
-
 static const char *const lookup_files[2] = {"lookup.ktx2", "lookup2.ktx2"};
 
 /* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
@@ -573,7 +559,7 @@ int cmd_bake(int argc, char **argv)
         return CLI_FAIL;
     }
     for (int k = 0; k < nin && sub; k++) {
-        int bad = !probe_dir(dir, ins[k], sub[k], sizeof sub[k]);
+        int bad = !cli_output_for(dir, ins[k], NULL, sub[k], sizeof sub[k]);
         if (bad)
             cli_error("bake: %s: the output path in %s is too long", ins[k], dir);
         for (int j = 0; j < k && !bad; j++)

@@ -87,20 +87,12 @@ static double seconds_now(void)
     return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-/* DIR/NAME.EXT for input `in`: NAME its file name less the extension, EXT the output format's. */
+/* DIR/NAME.EXT for input `in`, EXT the output format's. */
 static int output_in(const char *dir, const char *in, const ss_save_options *so, char *buf, size_t n)
 {
     static const char *const ext[] = {"ktx2", "ktx2", "dds", "exr", "hdr"};
-    const char *base = strrchr(in, '/');
-    base = base ? base + 1 : in;
-    if (strncmp(in, "builtin:", 8) == 0)
-        base = in + 8;
-    const char *dot = strrchr(base, '.');
-    int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
-    size_t dl = strlen(dir);
     int f = so->format >= SS_FILE_AUTO && so->format <= SS_FILE_HDR ? (int)so->format : 0;
-    int w = snprintf(buf, n, "%s%s%.*s.%s", dir, dl && dir[dl - 1] == '/' ? "" : "/", len, base, ext[f]);
-    return w > 0 && (size_t)w < n;
+    return cli_output_for(dir, in, ext[f], buf, n);
 }
 
 /* One input to one output file. */
