@@ -30,35 +30,63 @@
 #endif
 #define SS_EQ_MAX_SUB 64 /* caps the cost of tiny cubes from huge maps (then ~1/64 texel spacing) */
 
+
+/* A bilinear read's horizontal part: the two columns and the weight of the second, for u in
+ * [0, 1) (wraps). A side face's is the same for every row of a column (eq_job.col). */
+typedef struct eq_cols {
+    long x0, x1;
+    double ax;
+} eq_cols;
+
+static eq_cols eq_columns(const ss_image *eq, double u)
+{
+    int w = eq->width;
+    double fx = u * w - 0.5;
+    double x0f = floor(fx);
+    eq_cols c = {(long)x0f, 0, fx - x0f};
+    c.x0 = c.x0 < 0 ? c.x0 + w : c.x0 >= w ? c.x0 - w : c.x0; /* u in [0, 1): x0 in [-1, w - 1] */
+    c.x1 = c.x0 + 1 < w ? c.x0 + 1 : 0;
+    return c;
+}
+
 typedef struct eq_job {
     const ss_image *eq;
     ss_cubemap *out;
     int n;
     double a;        /* the rotation (radians): azimuth phi -> phi + a */
-    double *phi_col; /* per side face (+X -X +Z -Z) and sub-sample column: its azimuth + a */
+    eq_cols *col;    /* per side face (+X -X +Z -Z) and sub-sample column: the read's columns */
 } eq_job;
 
-/* Bilinear read of the equirect at continuous (u, v), u in [0, 1) (wraps), v in [0, 1]
- * (clamps); acc += wt * the read. */
-static void eq_bilinear_add(const ss_image *eq, double u, double v, double wt, double acc[3])
+/* Its vertical part, for v in [0, 1] (clamps): the two rows and the weight of the second. */
+typedef struct eq_rows {
+    const float *r0, *r1;
+    double ay;
+} eq_rows;
+
+static eq_rows eq_rows_at(const ss_image *eq, double v)
 {
     int w = eq->width, h = eq->height, ch = eq->channels;
-    double fx = u * w - 0.5, fy = v * h - 0.5;
-    double x0f = floor(fx), y0f = floor(fy);
-    double ax = fx - x0f, ay = fy - y0f;
-    long x0 = (long)x0f;
-    x0 = x0 < 0 ? x0 + w : x0 >= w ? x0 - w : x0; /* u in [0, 1): x0 in [-1, w - 1] */
-    long x1 = x0 + 1 < w ? x0 + 1 : 0;
+    double fy = v * h - 0.5;
+    double y0f = floor(fy);
     long y0 = (long)y0f, y1 = y0 + 1;
     y0 = y0 < 0 ? 0 : y0 > h - 1 ? h - 1 : y0;
     y1 = y1 < 0 ? 0 : y1 > h - 1 ? h - 1 : y1;
-    const float *r0 = eq->data + (size_t)y0 * (size_t)w * (size_t)ch, *r1 = eq->data + (size_t)y1 * (size_t)w * (size_t)ch;
-    const float *p00 = r0 + (size_t)x0 * ch, *p10 = r0 + (size_t)x1 * ch, *p01 = r1 + (size_t)x0 * ch,
-                *p11 = r1 + (size_t)x1 * ch;
+    eq_rows r = {eq->data + (size_t)y0 * (size_t)w * (size_t)ch, eq->data + (size_t)y1 * (size_t)w * (size_t)ch,
+                 fy - y0f};
+    return r;
+}
+
+/* acc += wt * the bilinear read at (c, r). */
+static void eq_bilinear_add(const ss_image *eq, eq_cols c, eq_rows r, double wt, double acc[3])
+{
+    int ch = eq->channels;
+    double ax = c.ax, ay = r.ay;
+    const float *p00 = r.r0 + (size_t)c.x0 * ch, *p10 = r.r0 + (size_t)c.x1 * ch, *p01 = r.r1 + (size_t)c.x0 * ch,
+                *p11 = r.r1 + (size_t)c.x1 * ch;
     double w00 = (1 - ax) * (1 - ay) * wt, w10 = ax * (1 - ay) * wt, w01 = (1 - ax) * ay * wt, w11 = ax * ay * wt;
-    for (int c = 0; c < 3; c++) {
-        int k = ch >= 3 ? c : 0;
-        acc[c] += w00 * p00[k] + w10 * p10[k] + w01 * p01[k] + w11 * p11[k];
+    for (int k = 0; k < 3; k++) {
+        int i = ch >= 3 ? k : 0;
+        acc[k] += w00 * p00[i] + w10 * p10[i] + w01 * p01[i] + w11 * p11[i];
     }
 }
 
@@ -72,8 +100,9 @@ static double eq_u(double phi)
 
 /* Row y of all six faces. The faces share their sub-sample grid (s, t), so what depends only
  * on it is computed once per sample for all of them: the Jacobian, the polar angle of the four
- * side faces (dy = -t / |d| on each) and of +-Y (dy = +-1 / |d|), whose azimuths are
- * atan2(-s, +-t); a side face's azimuth depends on s alone (phi_col). Azimuth of dir d:
+ * side faces (dy = -t / |d| on each, so one vertical part of the read serves all four) and of
+ * +-Y (dy = +-1 / |d|), whose azimuths are atan2(-s, +-t); a side face's azimuth, so the
+ * horizontal part of its read, depends on s alone (eq_job.col). Azimuth of dir d:
  * atan2(-d_x, d_z) (io.h's mapping); a rotation by a adds a. */
 static void eq_row(void *ctx, int y)
 {
@@ -90,10 +119,13 @@ static void eq_row(void *ctx, int y)
                 double r2 = 1.0 + s * s + t * t, r = sqrt(r2);
                 double wt = 1.0 / (r2 * r);
                 double vs = acos(fmax(-1.0, fmin(1.0, -t / r))) / M_PI, vy = acos(1.0 / r) / M_PI;
+                eq_rows rs = eq_rows_at(j->eq, vs);
                 for (int k = 0; k < 4; k++)
-                    eq_bilinear_add(j->eq, eq_u(j->phi_col[k * cols + col]), vs, wt, acc[side[k]]);
-                eq_bilinear_add(j->eq, eq_u(atan2(-s, t) + j->a), vy, wt, acc[SS_FACE_PY]);
-                eq_bilinear_add(j->eq, eq_u(atan2(-s, -t) + j->a), 1.0 - vy, wt, acc[SS_FACE_NY]);
+                    eq_bilinear_add(j->eq, j->col[k * cols + col], rs, wt, acc[side[k]]);
+                eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(atan2(-s, t) + j->a)), eq_rows_at(j->eq, vy), wt,
+                                acc[SS_FACE_PY]);
+                eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(atan2(-s, -t) + j->a)), eq_rows_at(j->eq, 1.0 - vy), wt,
+                                acc[SS_FACE_NY]);
                 wsum += wt;
             }
         }
@@ -256,8 +288,8 @@ ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_d
     int n = nn < 2 ? 2 : nn > SS_EQ_MAX_SUB ? SS_EQ_MAX_SUB : (int)nn;
     double a = fmod(rotate_deg, 360.0) * M_PI / 180.0;
     size_t cols = (size_t)face_size * (size_t)n;
-    double *phi_col = malloc(4 * cols * sizeof *phi_col);
-    if (!phi_col) {
+    eq_cols *col = malloc(4 * cols * sizeof *col);
+    if (!col) {
         if (owned)
             ss_image_free(&cur);
         free(bright);
@@ -268,14 +300,14 @@ ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_d
      * -Z (-s, -t, -1) (cubemap.h). */
     for (size_t c = 0; c < cols; c++) {
         double sc = 2.0 * ((double)(c / (size_t)n) + ((double)(c % (size_t)n) + 0.5) / n) / face_size - 1.0;
-        phi_col[c] = atan2(-1.0, -sc) + a;
-        phi_col[cols + c] = atan2(1.0, sc) + a;
-        phi_col[2 * cols + c] = atan2(-sc, 1.0) + a;
-        phi_col[3 * cols + c] = atan2(sc, -1.0) + a;
+        col[c] = eq_columns(&cur, eq_u(atan2(-1.0, -sc) + a));
+        col[cols + c] = eq_columns(&cur, eq_u(atan2(1.0, sc) + a));
+        col[2 * cols + c] = eq_columns(&cur, eq_u(atan2(-sc, 1.0) + a));
+        col[3 * cols + c] = eq_columns(&cur, eq_u(atan2(sc, -1.0) + a));
     }
-    eq_job j = {&cur, out, n, a, phi_col};
+    eq_job j = {&cur, out, n, a, col};
     ss_parallel_for(NULL, 0, face_size, eq_row, &j);
-    free(phi_col);
+    free(col);
     if (owned)
         ss_image_free(&cur);
     if (nbright > 0) {
