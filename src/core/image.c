@@ -1,5 +1,7 @@
 #include "splitsum/image.h"
 
+#include "core/memory.h"
+
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,7 +15,10 @@ ss_status ss_image_alloc(ss_image *img, int width, int height, int channels, ss_
     size_t n = (size_t)width * (size_t)height;
     if (n > SIZE_MAX / sizeof(float) / (size_t)channels)
         return ss_error_set(err, SS_ERR_LIMIT, "image: %dx%d overflows memory sizes", width, height);
-    img->data = calloc(n * (size_t)channels, sizeof(float));
+    size_t bytes = n * (size_t)channels * sizeof(float);
+    img->data = ss_alloc_large(bytes); /* then zeroed: on huge pages, one fault per 2 MiB */
+    if (img->data)
+        memset(img->data, 0, bytes);
     if (!img->data)
         return ss_error_set(err, SS_ERR_NOMEM, "image: cannot allocate %dx%dx%d floats", width, height,
                             channels);

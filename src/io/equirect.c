@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/memory.h"
 #include "splitsum/io.h"
 #include "splitsum/parallel.h"
 
@@ -241,7 +242,7 @@ ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_d
         return st;
     size_t npx = (size_t)eq->width * (size_t)eq->height;
     memcpy(base.data, eq->data, npx * (size_t)eq->channels * sizeof(float));
-    float *bright = malloc(npx * 3 * sizeof(float));
+    float *bright = ss_alloc_large(npx * 3 * sizeof(float));
     if (!bright) {
         ss_image_free(&base);
         return ss_error_set(err, SS_ERR_NOMEM, "equirect: cannot allocate %zu pixels", npx);
