@@ -3,7 +3,7 @@
  *
  *   bench_convolve_accuracy MAP [--size N] [--threads T] [--tolerance EPS] [--face-size F]
  *                               [--lobe ggx|charlie|lambert] [--mapping M] [--method M]
- *                               [--reps R] [--cache DIR]
+ *                               [--weight karis|hdrp] [--reps R] [--cache DIR]
  *
  * Loads MAP (any layout ss_load_environment reads), runs ss_reference (cached in DIR, default
  * /tmp, as raw floats keyed by map, sizes, lobe and mapping) and ss_prefilter with the method,
@@ -135,6 +135,8 @@ int main(int argc, char **argv)
             opt.mapping = (ss_mapping)ss_parse_mapping(argv[i + 1]);
         else if (!strcmp(argv[i], "--method"))
             opt.method = (ss_method)ss_parse_method(argv[i + 1]);
+        else if (!strcmp(argv[i], "--weight"))
+            opt.weight = !strcmp(argv[i + 1], "hdrp") ? SS_WEIGHT_HDRP : SS_WEIGHT_KARIS;
         else if (!strcmp(argv[i], "--reps"))
             reps = atoi(argv[i + 1]) > 0 ? atoi(argv[i + 1]) : 1;
         else if (!strcmp(argv[i], "--cache"))
@@ -155,9 +157,10 @@ int main(int argc, char **argv)
     const char *base = strrchr(map, '/');
     base = base ? base + 1 : map;
     char cache[4096];
-    snprintf(cache, sizeof cache, "%s/splitsum_ref_%s_%d_%d_%s%s%s.f32", cache_dir, base, src.size, opt.size,
+    snprintf(cache, sizeof cache, "%s/splitsum_ref_%s_%d_%d_%s%s%s%s.f32", cache_dir, base, src.size, opt.size,
              ss_lobe_name(opt.lobe), opt.mapping == SS_MAPPING_LINEAR ? "" : "_",
-             opt.mapping == SS_MAPPING_LINEAR ? "" : ss_mapping_name(opt.mapping));
+             opt.mapping == SS_MAPPING_LINEAR ? "" : ss_mapping_name(opt.mapping),
+             opt.weight == SS_WEIGHT_HDRP ? "_hdrp" : "");
 
     int levels = ss_prefilter_level_count(&opt, opt.size);
     if (ss_cubemap_alloc(&ref, opt.size, levels, &err) != SS_OK) {

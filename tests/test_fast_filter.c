@@ -25,16 +25,19 @@ static int same(const ss_cubemap *a, const ss_cubemap *b)
  * and contexts told apart by lobe and weight. */
 static void check_other_lobes(int small)
 {
-    static const ss_lobe lobes[] = {SS_LOBE_CHARLIE, SS_LOBE_LAMBERT};
+    /* Charlie, Lambert, and GGX with the hdrp weight (D V n.l) */
+    static const ss_lobe lobes[] = {SS_LOBE_CHARLIE, SS_LOBE_LAMBERT, SS_LOBE_GGX};
+    static const ss_weight weights[] = {SS_WEIGHT_KARIS, SS_WEIGHT_KARIS, SS_WEIGHT_HDRP};
     (void)small;
     const int size = 16; /* Charlie's fast tables need 16 or more (prefilter.c): below, refused */
     ss_error err;
     ss_cubemap src;
     CHECK(ss_builtin_sky(size, &src, &err) == SS_OK);
-    for (int i = 0; i < 2; i++) {
+    for (int i = 0; i < 3; i++) {
         ss_prefilter_options opt;
         ss_prefilter_options_default(&opt);
         opt.lobe = lobes[i];
+        opt.weight = weights[i];
         opt.size = lobes[i] == SS_LOBE_LAMBERT ? size / 2 : size;
         opt.threads = 2;
         ss_cubemap ref, out, one;
@@ -233,11 +236,6 @@ int main(void)
     d.levels = 99;
     CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);
     ss_cubemap_free(&out);
-    opt.weight = SS_WEIGHT_HDRP; /* GGX's D V n.l is not on the fast method */
-    CHECK(ss_prefilter(&src, &opt, &out, &err) == SS_ERR_INVALID_ARG);
-    d.levels = 0;
-    d.weight = SS_WEIGHT_HDRP;
-    CHECK(ss_fast_filter_create(&d, &f, &err) == SS_ERR_INVALID_ARG);
     check_other_lobes(small);
 
     ss_cubemap_free(&ref);

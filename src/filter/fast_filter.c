@@ -111,8 +111,6 @@ static ss_status check_desc(const ss_fast_filter_desc *d, int *shift, ss_error *
     if ((int)d->lobe < SS_LOBE_GGX || (int)d->lobe > SS_LOBE_LAMBERT || (int)d->weight < SS_WEIGHT_KARIS ||
         (int)d->weight > SS_WEIGHT_HDRP)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: invalid lobe or weight");
-    if (d->lobe == SS_LOBE_GGX && d->weight != SS_WEIGHT_KARIS)
-        return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: GGX supports the karis weighting only");
     int full = ss_full_chain_levels(d->size);
     if (d->levels < 0 || d->levels > full)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "fast filter: %d levels (a %d cube has at most %d)", d->levels,
@@ -172,6 +170,15 @@ ss_status ss_fast_context_begin(const ss_fast_filter_desc *d, int plevels, ss_fa
         ss_kernel_init(&k, d->lobe, d->weight, lv->alpha);
         lv->kind = k.kind;
         lv->k1 = k.kind == 2 ? 0.0f : k.k1; /* Lambert: the ramp kernel with p = 0 */
+        if (d->lobe == SS_LOBE_GGX && d->weight == SS_WEIGHT_HDRP && lv->alpha > 0) {
+            /* ss_kernel's generic kind (its exact sums call ss_lobe_weight); here the karis
+             * node weight times Smith's V */
+            ss_kernel karis;
+            ss_kernel_init(&karis, SS_LOBE_GGX, SS_WEIGHT_KARIS, lv->alpha);
+            lv->kind = 4;
+            lv->k1 = karis.k1;
+            lv->k2 = (float)(lv->alpha * lv->alpha);
+        }
     }
     if ((st = build_jobs(f, err)) != SS_OK)
         goto fail;

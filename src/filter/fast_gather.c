@@ -1,5 +1,6 @@
 /* The portable gather (fast_gather.h): GCC / clang vector extensions, 8 kernel entries per
  * block; kernel runs are padded to whole blocks by the table. */
+#include <math.h>
 #include <string.h>
 
 #include "fast_gather.h"
@@ -22,6 +23,24 @@ static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, cons
     v8f w = c * iu2 + m * c * we + 2.0f * q * wee;
     v8i keep = (w > zero) & (c > zero);
     *out = (v8f)((v8i)w & keep);
+}
+
+/* GGX hdrp (ss_fast_node_weight_hdrp, fast_table.h, in float): the karis form times Smith's V
+ * with the product's derivatives. */
+static inline void hdrp_node_weight8(float k1, float a2, const v8f *pe, const v8f *pm, const v8f *pq, v8f *out)
+{
+    for (int i = 0; i < 8; i++) {
+        float e = (*pe)[i], m = (*pm)[i], q = (*pq)[i];
+        float c = 1.0f - 0.5f * e, iu = 1.0f / (1.0f + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+        float f = c * iu2, fe = -0.5f * iu2 - 2.0f * k1 * c * iu3, fee = 2.0f * k1 * iu3 + 6.0f * k1 * k1 * c * iu2 * iu2;
+        float sq = sqrtf(c * c * (1.0f - a2) + a2), h = c + sq, h1 = 1.0f + c * (1.0f - a2) / sq;
+        float h2 = (1.0f - a2) * a2 / (sq * sq * sq), g = 0.5f / h;
+        float gc = -0.5f * h1 / (h * h), gcc = 0.5f * (2.0f * h1 * h1 / (h * h * h) - h2 / (h * h));
+        float ge = -0.5f * gc, gee = 0.25f * gcc;
+        float we = fe * g + f * ge, wee = fee * g + 2.0f * fe * ge + f * gee;
+        float w = (f * g + m * c * we + 2.0f * q * wee) / ((float)M_PI * a2);
+        (*out)[i] = c > 0.0f && w > 0.0f ? w : 0.0f;
+    }
 }
 
 /* Charlie, Lambert (ss_fast_node_weight_ramp, fast_table.h, in float): the kernel entries
@@ -66,7 +85,7 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
         memcpy(&L, ss_fast_texel(s, ss_fast_rot(s->perm0 + face, lv->idx[e])), sizeof L);
         acc += lv->s[e] * L;
     }
-    if (lv->kind != 1) {
+    if (lv->kind != 1 && lv->kind != 4) {
         ramp_run(s, lv, e, e2, face, d, &acc);
         e = e2;
     }
@@ -88,7 +107,10 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
         }
         memcpy(&sw, lv->s + e, sizeof sw);
         v8f wt;
-        ggx_node_weight8(k1, &e8, &m, &q, &wt);
+        if (lv->kind == 4)
+            hdrp_node_weight8(k1, lv->k2, &e8, &m, &q, &wt);
+        else
+            ggx_node_weight8(k1, &e8, &m, &q, &wt);
         wt *= sw;
         for (int i = 0; i < 8; i++) {
             v4f L;

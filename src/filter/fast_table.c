@@ -102,6 +102,8 @@ typedef struct table_ctx {
     double eps, floor_w, w0, share_tol;
     double horizon; /* the widest node (2 rho, at eps 1) across the horizon; 0: no bound */
     double peak; /* the angle where W is largest (GGX, Lambert: the axis; Charlie: near the horizon) */
+    int kind;    /* the level's (fast_table.h), k1 and k2 its parameters: the coarse nodes' weight */
+    float k1, k2;
     int w;
     entries *rows;    /* one list per job */
     volatile const int *cancel;
@@ -133,13 +135,17 @@ static double node_weight(const table_ctx *c, int p, int f, int x, int y, size_t
         const uint32_t *n = c->gnode + SS_FAST_GNODE * ((size_t)gi / 4);
         float om;
         memcpy(&om, n, sizeof om); /* the flux of a constant 1: the summed solid angle */
-        double w = c->k.kind == 1 ? ss_fast_node_weight(c->k.k1, d, n) : ss_fast_node_weight_ramp(c->k.k1, d, n);
+        double w = c->kind == 1   ? ss_fast_node_weight(c->k1, d, n)
+                   : c->kind == 4 ? ss_fast_node_weight_hdrp(c->k1, c->k2, d, n)
+                                  : ss_fast_node_weight_ramp(c->k1, d, n);
         return w * om;
     }
     double ex = d[0] - L->ox[i], ey = d[1] - L->oy[i], ez = d[2] - L->oz[i], e = ex * ex + ey * ey + ez * ez;
     int s = subdivision(c, L->om[i], e);
     if (s > 1)
         return ss_texel_integral(&c->k, f, x, y, L->w, s, L->om[i], d);
+    if (c->kind == 4)
+        return ss_fast_texel_weight_hdrp(c->k1, c->k2, e, L->mo[i]) * L->om[i];
     return ss_kernel_eval_node(&c->k, e, L->mo[i]) * L->om[i];
 }
 
@@ -428,6 +434,7 @@ ss_status ss_fast_table_build(ss_fast_level *lv, ss_lobe lobe, ss_weight weight,
     c->gnode = gnode;
     c->w = w;
     ss_kernel_init(&c->k, lobe, weight, lv->alpha);
+    c->kind = lv->kind, c->k1 = lv->k1, c->k2 = lv->k2;
     double kscale = lobe == SS_LOBE_CHARLIE ? CHARLIE_EPS : lobe == SS_LOBE_LAMBERT ? LAMBERT_EPS : 1.0;
     if (lobe == SS_LOBE_CHARLIE && lv->alpha <= SS_LOBE_CHARLIE_MIN_ALPHA)
         kscale *= CHARLIE_FLOOR_EPS;

@@ -15,6 +15,7 @@
 #ifndef SS_FILTER_FAST_TABLE_H
 #define SS_FILTER_FAST_TABLE_H
 
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -76,6 +77,54 @@ static inline double ss_fast_node_weight(float k1, const double d[3], const uint
     return c > 0 && w > 0 ? w : 0.0;
 }
 
+/* GGX with the hdrp weight, D V (n.l): W = f g with f = c / u^2 (karis) and g the
+ * height-correlated Smith V at n.v = 1 (Heitz 2014), V = 0.5 / h, h = c + s,
+ * s = sqrt(c^2 (1 - a^2) + a^2), over pi a^2 (so that W is ss_lobe_weight's D V (n.l), the scale
+ * of the exact level-0 entries). The node weight is the karis one's second-order form,
+ * W + m c W_e + 2 q W_ee, with the product's derivatives in e (c = 1 - e/2):
+ * W_e = f_e g + f g_e, W_ee = f_ee g + 2 f_e g_e + f g_ee; g_e = -g_c / 2, g_ee = g_cc / 4,
+ * g_c = -h' / (2 h^2), g_cc = (2 h'^2 / h^3 - h'' / h^2) / 2, h' = 1 + c (1 - a^2) / s,
+ * h'' = (1 - a^2) a^2 / s^3. k2 = a^2. */
+static inline void ss_fast_hdrp_kernel(float k1, float k2, double e, double *w, double *we, double *wee)
+{
+    double c = 1.0 - 0.5 * e, iu = 1.0 / (1.0 + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
+    double f = c * iu2, fe = -0.5 * iu2 - 2.0 * k1 * c * iu3, fee = 2.0 * k1 * iu3 + 6.0 * (double)k1 * k1 * c * iu2 * iu2;
+    double a2 = k2, sq = sqrt(c * c * (1.0 - a2) + a2), h = c + sq, h1 = 1.0 + c * (1.0 - a2) / sq;
+    double h2 = (1.0 - a2) * a2 / (sq * sq * sq), g = 0.5 / h;
+    double gc = -0.5 * h1 / (h * h), gcc = 0.5 * (2.0 * h1 * h1 / (h * h * h) - h2 / (h * h));
+    double ge = -0.5 * gc, gee = 0.25 * gcc, scale = 1.0 / (M_PI * a2);
+    *w = f * g * scale;
+    *we = (fe * g + f * ge) * scale;
+    *wee = (fee * g + 2.0 * fe * ge + f * gee) * scale;
+}
+
+static inline double ss_fast_node_weight_hdrp(float k1, float k2, const double d[3], const uint32_t *n)
+{
+    float v[6];
+    memcpy(v, n, sizeof v);
+    double r[3] = {d[0] - v[3], d[1] - v[4], d[2] - v[5]}, e = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    double m = ss_bf16_hi(n[6]), a[3] = {ss_bf16_lo(n[6]), ss_bf16_hi(n[7]), ss_bf16_lo(n[7])};
+    double gt[3] = {v[4] * a[2] - v[5] * a[1], v[5] * a[0] - v[3] * a[2], v[3] * a[1] - v[4] * a[0]};
+    double da = r[0] * a[0] + r[1] * a[1] + r[2] * a[2], dg = r[0] * gt[0] + r[1] * gt[1] + r[2] * gt[2];
+    double c = 1.0 - 0.5 * e, w, we, wee;
+    ss_fast_hdrp_kernel(k1, k2, e, &w, &we, &wee);
+    double q = 0.5 * m * e * (1.0 - 0.25 * e) + da * da - dg * dg;
+    w += m * c * we + 2.0 * q * wee;
+    return c > 0 && w > 0 ? w : 0.0;
+}
+
+/* A level-0 texel's hdrp weight with its moment m (texel_sum.c's ss_kernel_eval_node form:
+ * W + m/4 times the Laplacian, 4 e (1 - e/4) W_ee + 4 c W_e). */
+static inline double ss_fast_texel_weight_hdrp(float k1, float k2, double e, double m)
+{
+    double c = 1.0 - 0.5 * e, w, we, wee;
+    if (c <= 0.0)
+        return 0.0;
+    ss_fast_hdrp_kernel(k1, k2, e, &w, &we, &wee);
+    w += 0.25 * m * (4.0 * e * (1.0 - 0.25 * e) * wee + 4.0 * c * we);
+    return w > 0.0 ? w : 0.0;
+}
+
 /* The node weight of the other kernels (Charlie, W = c (e/2)^p; Lambert, p = 0): the isotropic
  * second-order term with the horizon ramp (texel_sum.h's ss_charlie_node_weight_d, which
  * method_convolve.c's nodes use), at the node's flux centroid with its flux second moment m.
@@ -102,10 +151,12 @@ typedef struct ss_fast_level {
                         gathers address all three without arithmetic. */
     float *s;
     float *inv_den;  /* w * w */
-    int kind;        /* ss_kernel's: 1 GGX karis (k1 above, ss_fast_node_weight); otherwise the
+    int kind;        /* ss_kernel's: 1 GGX karis (k1 above, ss_fast_node_weight); 4 GGX hdrp
+                        (k1 and k2 = alpha^2, ss_fast_node_weight_hdrp); otherwise the
                         kernel W = c (e/2)^k1 with its horizon ramp (ss_fast_node_weight_ramp):
                         3 Charlie (k1 = 1 / (2 alpha)), 2 Lambert (k1 = 0). Appended, so readers
                         of the GGX fields keep their layout. */
+    float k2;
 } ss_fast_level;
 
 /* Index of texel (face, x, y) of pyramid level p: off[p] + (face * w + y) * w + x. */

@@ -160,15 +160,11 @@ static void copy_unfiltered(const ss_cubemap *src, ss_cubemap *out, int level)
             }
 }
 
-/* The fast method supports GGX with karis weighting, Charlie and Lambert (any weight: theirs
- * does not change their kernels). */
-static int fast_supports(const ss_prefilter_options *opt)
-{
-    return opt->lobe != SS_LOBE_GGX || opt->weight == SS_WEIGHT_KARIS;
-}
 
 /* The default method is the fast one where it applies and was measured (docs/fast.md): GGX
- * with karis weighting and Lambert, outputs up to 512 (GGX's tables grow 4.5x per doubling; 512
+ * (karis and hdrp weights; hdrp measured at 128 from 128: rel_l1 <= 0.19 % and energy within
+ * 0.07 % where convolve was 0.66 % and 0.63 %, seams up to 5.5 where convolve's were 2.4) and
+ * Lambert, outputs up to 512 (GGX's tables grow 4.5x per doubling; 512
  * from a 2k map's 1024 cube: 534 MB of tables, 1.7 GB at the peak of their set-up, 23 s cold and
  * 2.8 s warm against convolve's 226 s, the two within 0.1 % rel_l1 per level; 1024 from 2048
  * peaks at 6.6 GB, so it takes --method fast); Charlie while its tables stay under ~85 M weights (~640 MB: they grow
@@ -184,7 +180,7 @@ static int fast_applies(const ss_prefilter_options *opt, int size, int source_si
     if (opt->lobe == SS_LOBE_CHARLIE &&
         ((long long)size * size * source_size > 128LL * 128 * 128 || size < CHARLIE_FAST_MIN))
         return 0;
-    return !opt->roughness && fast_supports(opt) && opt->pyramid == SS_PYRAMID_SOLID_ANGLE && size <= 512;
+    return !opt->roughness && opt->pyramid == SS_PYRAMID_SOLID_ANGLE && size <= 512;
 }
 
 /* The fast method's tables take the output times a power of two, or any source whose exact
@@ -225,9 +221,6 @@ static ss_status fast_source(const ss_cubemap *src, int size, ss_cubemap *tmp, c
 static ss_status run_fast(const ss_cubemap *src, const ss_prefilter_options *opt, int size, int levels,
                           ss_cubemap *out, ss_error *err)
 {
-    if (!fast_supports(opt))
-        return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast supports GGX with karis weighting, "
-                                                     "Charlie and Lambert (use --method convolve)");
     if (opt->lobe == SS_LOBE_CHARLIE && size < CHARLIE_FAST_MIN)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "prefilter: method fast takes Charlie outputs of %d or more "
                                                      "(use --method convolve)", CHARLIE_FAST_MIN);
