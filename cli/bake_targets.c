@@ -10,7 +10,6 @@
 #include "bake_targets.h"
 #include "signals.h"
 #include "splitsum/io.h"
-#include "splitsum/lut.h"
 
 int bake_parse_targets(const char *list, unsigned *mask)
 {
@@ -147,47 +146,9 @@ static ss_status save_ktx2(const char *dir, const char *folder, const char *file
     return st;
 }
 
-/* The sample viewer's LUTs: lut_ggx.png (R = A, G = B: f0 A + f90 B, the karis layout) and
- * lut_charlie.png (the Charlie integral in R, G and B, whichever the viewer reads). */
-static ss_status khronos_luts(const bake_target_ctx *c, const char *sub, ss_error *err)
-{
-    ss_lut_options lo;
-    ss_lut_options_default(&lo);
-    lo.size = c->lut_size;
-    lo.layout = SS_LUT_KARIS;
-    lo.channels = SS_LUT_GGX | SS_LUT_CHARLIE;
-    lo.threads = c->threads;
-    ss_image lut = {0}, rg = {0}, ch = {0};
-    ss_status st = ss_lut_compute(&lo, &lut, err);
-    if (st == SS_OK)
-        st = ss_image_alloc(&rg, lut.width, lut.height, 2, err);
-    if (st == SS_OK)
-        st = ss_image_alloc(&ch, lut.width, lut.height, 3, err);
-    if (st == SS_OK) {
-        size_t n = (size_t)lut.width * lut.height;
-        for (size_t i = 0; i < n; i++) {
-            rg.data[2 * i] = lut.data[3 * i];
-            rg.data[2 * i + 1] = lut.data[3 * i + 1];
-            ch.data[3 * i] = ch.data[3 * i + 1] = ch.data[3 * i + 2] = lut.data[3 * i + 2];
-        }
-        ss_save_options so;
-        ss_save_options_default(&so);
-        so.format = SS_FILE_PNG;
-        char path[4200];
-        path_in(path, sizeof path, sub, "lut_ggx.png");
-        st = ss_save_image(path, &rg, &so, err);
-        path_in(path, sizeof path, sub, "lut_charlie.png");
-        if (st == SS_OK)
-            st = ss_save_image(path, &ch, &so, err);
-    }
-    ss_image_free(&lut);
-    ss_image_free(&rg);
-    ss_image_free(&ch);
-    return st;
-}
-
 /* khronos/: ggx/specular.ktx2, charlie/sheen.ktx2, lambertian/diffuse.ktx2 (the
- * glTF-Sample-Environments layout the sample viewer reads), lut_ggx.png, lut_charlie.png, and
+ * glTF-Sample-Environments layout the sample viewer reads), lut_ggx.png, lut_charlie.png,
+ * lut_sheen_E.png (ss_save_khronos_luts), and
  * ext_lights_image_based/ (ibl.gltf + RGBD PNG faces). */
 static ss_status bake_khronos(const bake_target_ctx *c, const char *dir, ss_error *err)
 {
@@ -215,7 +176,7 @@ static ss_status bake_khronos(const bake_target_ctx *c, const char *dir, ss_erro
         ss_cubemap_free(&cm);
     }
     if (st == SS_OK)
-        st = khronos_luts(c, sub, err);
+        st = ss_save_khronos_luts(sub, c->lut_size, c->threads, err);
     if (st == SS_OK && c->size >= 16)
         st = engine_cube(c, SS_LOBE_GGX, SS_ENGINE_GENERIC, c->size, ss_gltf_ibl_levels(c->size), &cm, err);
     else if (st == SS_OK)

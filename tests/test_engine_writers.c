@@ -1,16 +1,19 @@
 /* The engine writers (splitsum/engines.h) without an engine, so that the sanitizer and valgrind
  * runs cover them (the browser and Python checks skip there): schedules, the SH conversions
  * reconstruct E(n) / pi (Babylon's with its band factors, in its frame), RGBD round trip, the
- * files' structure, and refusals that leave no file. */
+ * files' structure, the Khronos viewer's tables (lut_sheen_E.png's channel, axes and BRDF), and
+ * refusals that leave no file. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "io/formats.h"
 #include "io/pixel.h"
 #include "splitsum/engines.h"
 #include "splitsum/io.h"
+#include "splitsum/lut.h"
 #include "splitsum/prefilter.h"
 #include "testutil.h"
 
@@ -73,6 +76,58 @@ static void check_rgbd(void)
     CHECK(out[3 * 4] == 0 && out[3 * 4 + 3] == 255);
 }
 
+/* ss_read_png decodes colour as sRGB; the tables hold plain values */
+static double png_value(const ss_image *img, int x, int y, int c)
+{
+    double v = img->data[((size_t)y * img->width + x) * 4 + c];
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
+}
+
+/* The sample viewer's tables: lut_sheen_E.png is grey (the viewer reads .r), column i at
+ * n.v = (i + 0.5) / N, row j at roughness (j + 0.5) / N from the top, and holds the sheen BRDF's
+ * albedo under the Charlie visibility, not the Ashikhmin one of lut_charlie.png (the IBL term). */
+static void check_khronos_luts(const char *dir)
+{
+    enum { N = 16 };
+    CHECK(ss_save_khronos_luts(dir, N, 1, NULL) == SS_OK);
+    ss_lut_options lo;
+    ss_lut_options_default(&lo);
+    lo.size = N;
+    char path[1200];
+    ss_image sheen = {0}, charlie = {0}, ggx = {0};
+    snprintf(path, sizeof path, "%s/lut_sheen_E.png", dir);
+    CHECK(ss_read_png(path, NULL, &sheen, NULL) == SS_OK && sheen.width == N && sheen.height == N);
+    snprintf(path, sizeof path, "%s/lut_charlie.png", dir);
+    CHECK(ss_read_png(path, NULL, &charlie, NULL) == SS_OK && charlie.width == N);
+    snprintf(path, sizeof path, "%s/lut_ggx.png", dir);
+    CHECK(ss_read_png(path, NULL, &ggx, NULL) == SS_OK && ggx.width == N);
+    if (sheen.width != N || charlie.width != N || ggx.width != N)
+        goto done;
+    double worst = 0.0, vis_gap = 0.0;
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++) {
+            double mu = ss_lut_texel_nov(&lo, i), r = ss_lut_texel_roughness(&lo, j);
+            double e = ss_fgd_charlie(mu, r, SS_CHARLIE_V_CHARLIE);
+            e = e < 1.0 ? e : 1.0; /* above 1 at grazing, low roughness: the PNG saturates */
+            double got = png_value(&sheen, i, j, 0);
+            worst = fmax(worst, fabs(got - e));
+            CHECK(png_value(&sheen, i, j, 1) == got && png_value(&sheen, i, j, 2) == got);
+            vis_gap = fmax(vis_gap, fabs(png_value(&charlie, i, j, 2) - got));
+        }
+    CHECK(worst < 1e-4);
+    CHECK(vis_gap > 0.05);
+    /* row 0 is the smoothest: at n.v = 0.53 the sheen albedo grows with roughness */
+    CHECK(png_value(&sheen, 8, 0, 0) < 0.01 && png_value(&sheen, 8, 0, 0) < png_value(&sheen, 8, N - 1, 0));
+    double a, b;
+    ss_fgd_ggx(ss_lut_texel_nov(&lo, 5), ss_lut_texel_roughness(&lo, 9), &a, &b);
+    CHECK_NEAR(png_value(&ggx, 5, 9, 0), a, 1e-4);
+    CHECK_NEAR(png_value(&ggx, 5, 9, 1), b, 1e-4);
+done:
+    ss_image_free(&sheen);
+    ss_image_free(&charlie);
+    ss_image_free(&ggx);
+}
+
 static void check_files(const ss_cubemap *cm, const ss_sh *e)
 {
     char path[1200], dir[1024];
@@ -106,6 +161,7 @@ static void check_files(const ss_cubemap *cm, const ss_sh *e)
     b = test_read_file(path, &n);
     CHECK(b && strstr((const char *)b, "\"EXT_lights_image_based\"") && strstr((const char *)b, "\"specularImageSize\": 16"));
     free(b);
+    check_khronos_luts(dir);
 
     /* refusals: a chain Babylon cannot load, a name that would break the JSON; no file left */
     ss_error err;

@@ -9,7 +9,7 @@
  *             r_k = sqrt(alpha) capped at 1, r_0 = 0; irradiance as Babylon's spherical
  *             polynomial; faces in its left-handed frame, rows bottom to top (write_env.c)
  *   khronos   the glTF-IBL-Sampler's set for the Khronos sample viewer (ggx / charlie / lambertian
- *             KTX2, LUT PNGs), linear roughness over the stored levels; and glTF
+ *             KTX2, LUT PNGs with the sheen albedo E), linear roughness over the stored levels; and glTF
  *             EXT_lights_image_based (RGBD PNG faces, levels down to 16 x 16, linear roughness,
  *             irradiance SH in Babylon's basis signs)
  * Every direction convention is the library's (cubemap.h), which is each engine's cube lookup
@@ -65,6 +65,13 @@ ss_status ss_save_babylon_env(const char *path, const ss_cubemap *cm, const ss_s
  * every level of cm, the irradiance SH with the Condon-Shortley phase. Each file atomic. */
 ss_status ss_save_gltf_ibl(const char *dir, const char *name, const ss_cubemap *cm, const ss_sh *irradiance,
                            ss_error *err);
+
+/* Writes the Khronos sample viewer's tables into DIR, N x N (write_khronos_luts.c, lut.h axes:
+ * column n.v, row 0 = the lowest roughness, 16-bit PNG): lut_ggx.png (R = A, G = B),
+ * lut_charlie.png (the Charlie IBL integral, Ashikhmin visibility, in R, G and B) and
+ * lut_sheen_E.png (grey: E, the directional albedo of the KHR_materials_sheen BRDF, Charlie
+ * visibility). threads <= 0: all CPUs. Each file atomic. */
+ss_status ss_save_khronos_luts(const char *dir, int size, int threads, ss_error *err);
 
 /* RGBD (Babylon's toRGBD, range 255): D = clamp(floor(max(255 / max(r, g, b), 1)) / 255, 0, 1),
  * rgb' = (rgb D)^(1 / 2.2), alpha = D; decoded as rgb'^2.2 / D. n texels of RGBA floats to
