@@ -196,11 +196,13 @@ double ss_charlie_lambda(double cos_theta, double alpha)
     return exp(2.0 * charlie_l(0.5, alpha) - charlie_l(1.0 - x, alpha));
 }
 
-/* 4 V (n.l) (v.h) / (n.h): the Charlie integrand under pdf(h) = D_c (n.h) (dl = 4 (v.h) dh). */
-static double charlie_f(double mu, double nl, double vh, double nh, double alpha, ss_charlie_visibility vis)
+/* 4 V (n.l) (v.h) / (n.h): the Charlie integrand under pdf(h) = D_c (n.h) (dl = 4 (v.h) dh);
+ * lambda_v = Lambda(mu), the same for every sample of a texel. */
+static double charlie_f(double mu, double lambda_v, double nl, double vh, double nh, double alpha,
+                        ss_charlie_visibility vis)
 {
     if (vis == SS_CHARLIE_V_CHARLIE) {
-        double g = 1.0 / (1.0 + ss_charlie_lambda(mu, alpha) + ss_charlie_lambda(nl, alpha));
+        double g = 1.0 / (1.0 + lambda_v + ss_charlie_lambda(nl, alpha));
         return g * vh / (mu * nh);
     }
     return nl * vh / ((nl + mu - nl * mu) * nh);
@@ -218,7 +220,7 @@ static double charlie_f(double mu, double nl, double vh, double nh, double alpha
  * of w, integrated on pieces graded in w. */
 typedef struct charlie_ctx {
     const ss_fgd_rules *q;
-    double mu, sv, smax, p, alpha;
+    double mu, sv, smax, p, alpha, lambda_v;
     ss_charlie_visibility vis;
 } charlie_ctx;
 
@@ -245,7 +247,7 @@ static double charlie_row(const charlie_ctx *c, double t, int partial)
         double nl = 2.0 * vh * ch - c->mu;
         if (nl <= 0.0 || vh <= 0.0)
             continue;
-        row += c->q->ch_pw[k] * charlie_f(c->mu, nl, vh, ch, c->alpha, c->vis);
+        row += c->q->ch_pw[k] * charlie_f(c->mu, c->lambda_v, nl, vh, ch, c->alpha, c->vis);
     }
     return row * phimax;
 }
@@ -257,6 +259,8 @@ double ss_fgd_charlie_q(const ss_fgd_rules *q, double mu, double r, ss_charlie_v
     if (alpha < 1e-7)
         alpha = 1e-7; /* D_c at alpha -> 0 is a delta at the horizon: the limit is continuous */
     charlie_ctx c = {.q = q, .mu = mu, .alpha = alpha, .vis = vis, .p = 2.0 + 1.0 / alpha};
+    if (vis == SS_CHARLIE_V_CHARLIE)
+        c.lambda_v = ss_charlie_lambda(mu, alpha);
     double tv = acos(mu);
     c.sv = sin(tv);
     double t_full = 0.25 * M_PI - 0.5 * tv, t_max = 0.25 * M_PI + 0.5 * tv;
