@@ -156,15 +156,22 @@ static ss_status bake_khronos(const bake_target_ctx *c, const char *dir, ss_erro
     ss_status st = sub_dir(sub, sizeof sub, dir, "khronos", err);
     if (st != SS_OK)
         return st;
+    /* The viewer samples both specular cubes with one u_MipCount (lod = roughness (count - 1)),
+     * so the Charlie cube has the GGX cube's level count, at its own smaller face size. */
+    int levels = ss_engine_levels(SS_ENGINE_KHRONOS, c->size);
+    if (levels > ss_full_chain_levels(c->charlie_size))
+        return ss_error_set(err, SS_ERR_INVALID_ARG,
+                            "bake: --target khronos: the sample viewer reads the GGX and Charlie cubes with one mip "
+                            "count (%d levels at --size %d); --charlie-size %d has only %d (use %d or more)",
+                            levels, c->size, c->charlie_size, ss_full_chain_levels(c->charlie_size), 1 << (levels - 1));
     ss_cubemap cm;
-    st = engine_cube(c, SS_LOBE_GGX, SS_ENGINE_KHRONOS, c->size, ss_engine_levels(SS_ENGINE_KHRONOS, c->size), &cm, err);
+    st = engine_cube(c, SS_LOBE_GGX, SS_ENGINE_KHRONOS, c->size, levels, &cm, err);
     if (st == SS_OK) {
         st = save_ktx2(sub, "ggx", "specular.ktx2", &cm, err);
         ss_cubemap_free(&cm);
     }
     if (st == SS_OK)
-        st = engine_cube(c, SS_LOBE_CHARLIE, SS_ENGINE_KHRONOS, c->charlie_size,
-                         ss_engine_levels(SS_ENGINE_KHRONOS, c->charlie_size), &cm, err);
+        st = engine_cube(c, SS_LOBE_CHARLIE, SS_ENGINE_KHRONOS, c->charlie_size, levels, &cm, err);
     if (st == SS_OK) {
         st = save_ktx2(sub, "charlie", "sheen.ktx2", &cm, err);
         ss_cubemap_free(&cm);

@@ -94,16 +94,26 @@ def test_babylon_env_layout(baked):
 
 def test_khronos_set(baked):
     k = baked / "khronos"
-    for f in ("ggx/specular.ktx2", "charlie/sheen.ktx2", "lambertian/diffuse.ktx2", "lut_ggx.png", "lut_charlie.png"):
+    for f in ("ggx/specular.ktx2", "charlie/sheen.ktx2", "lambertian/diffuse.ktx2", "lut_ggx.png", "lut_charlie.png",
+              "lut_sheen_E.png"):
         assert (k / f).is_file(), f
     spec = splitsum.load(k / "ggx" / "specular.ktx2", all_levels=True)
     assert [a.shape[1] for a in spec] == [32, 16, 8, 4]  # down to 4 x 4, linear roughness
+    # the viewer reads both cubes with one mip count: Charlie at its own size, GGX's level count
+    sheen = splitsum.load(k / "charlie" / "sheen.ktx2", all_levels=True)
+    assert [a.shape[1] for a in sheen] == [8, 4, 2, 1]
     g = json.loads((k / "ext_lights_image_based" / "ibl.gltf").read_text())
     light = g["extensions"]["EXT_lights_image_based"]["lights"][0]
     assert light["specularImageSize"] == 32 and len(light["specularImages"]) == 2  # 32, 16
     assert len(light["irradianceCoefficients"]) == 9
     for img in g["images"]:
         assert (k / "ext_lights_image_based" / img["uri"]).is_file()
+
+
+def test_khronos_charlie_too_small(cli, tmp_path):
+    r = subprocess.run([cli, "bake", "-o", str(tmp_path / "x"), "--size", "64", "--charlie-size", "8", "--lut-size",
+                        "16", "--target", "khronos", "--quiet"], capture_output=True, text=True)
+    assert r.returncode != 0 and "one mip count" in r.stderr and "use 16 or more" in r.stderr
 
 
 def test_bad_target_leaves_nothing(cli, tmp_path):
