@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The engine targets checked by the engines themselves (docs/engines.md): headless Chromium
 # (Debian's chromium, WebGL through SwiftShader) renders spheres lit by `splitsum bake --target`
-# output in the engine, reads the pixels back and compares them with `splitsum render`'s
-# split-sum panel; each deliberate mistake (tests/js/engines/make_variants.py: face order,
-# flipped axis, roughness schedule, SH scale) must break the tolerance the real output keeps.
+# output in Babylon.js, Filament and the Khronos glTF Sample Viewer, reads the pixels back and
+# compares them with `splitsum render`'s split-sum panel; each deliberate mistake
+# (tests/js/engines/make_variants.py: face order, flipped axis, roughness schedule, SH or diffuse
+# scale) must break the tolerance the real output keeps.
 # Skips (77) where Chromium cannot start, and under the sanitizers / valgrind (system tools).
 set -u
 : "${SS_SOURCE_DIR:?}" "${SS_TEST_TMP:?}" "${SPLITSUM:?}" "${SS_BUILD_DIR:?}"
@@ -23,21 +24,28 @@ export PUPPETEER_SKIP_DOWNLOAD=1
 work=$SS_TEST_TMP/engines
 rm -rf "$work" && mkdir -p "$work/out"
 size=64 W=256 cols=4 ev=-2
-"$SPLITSUM" bake --quiet -o "$work/bake" --target babylon,filament --size $size || exit 1
+# the Charlie cube and the tables small: no sphere here shows sheen, and the viewer's DFG table at
+# 64 instead of 128 moves no sphere's error by 0.01
+"$SPLITSUM" bake --quiet -o "$work/bake" --target babylon,filament,khronos --size $size --charlie-size 16 \
+  --lut-size 64 || exit 1
 # the reference: the generic split-sum set shaded by splitsum itself (linear, clamp tonemap)
 "$SPLITSUM" render builtin:sky -o "$work/ref.png" --size $W --cols $cols --materials metal,dielectric \
   --tonemap clamp --exposure $ev --samples 4 --env-size $size --threads 2 >/dev/null || exit 1
 cp "$work/ref.png" "$work/out/reference.png"
 rc=0 skipped=0
-# engine, the file bake wrote, its extension, its npm package
-for spec in "babylon babylon/environment.env env babylonjs" "filament filament/filament_ibl.ktx ktx filament"; do
+# engine, what bake wrote for it, the variants' suffix (none: a folder, the sample viewer's set),
+# its npm package, the diffuse mistake's name (the viewer's diffuse is a cube, not SH)
+for spec in "babylon babylon/environment.env .env babylonjs sh" "filament filament/filament_ibl.ktx .ktx filament sh" \
+  "khronos khronos - @khronosgroup/gltf-viewer diffuse"; do
   set -- $spec
+  ext=$3
+  [ "$ext" = - ] && ext=
   [ -d "$js/node_modules/$4" ] || { echo "test_engines: $1: skipped: $js/node_modules/$4 missing"; exit 1; }
   SPLITSUM_LIBRARY="$SS_BUILD_DIR/libsplitsum.so" PYTHONPATH="$SS_SOURCE_DIR/python" PYTHONDONTWRITEBYTECODE=1 \
-    "$py" "$js/engines/make_variants.py" "$1" $size "$work/var_$1" || exit 1
+    "$py" "$js/engines/make_variants.py" "$1" $size "$work/var_$1" "$work/bake/$2" || exit 1
   v=$work/var_$1
   node "$js/engines/run_engine.mjs" "$1" "$work/ref.png" $W $cols $ev "$work/out" ok="$work/bake/$2" \
-    faces="$v/faces.$3" axis="$v/axis.$3" schedule="$v/schedule.$3" sh="$v/sh.$3"
+    faces="$v/faces$ext" axis="$v/axis$ext" schedule="$v/schedule$ext" $5="$v/$5$ext"
   r=$?
   case $r in
     0) echo "test_engines: $1: our file within tolerance, every deliberate mistake breaks it" ;;

@@ -23,8 +23,8 @@ export async function launch() {
   }
 }
 
-// A page whose http://ss.test/<name> requests are answered from routes[name] (a file path) or
-// routes['*'] + name (a folder).
+// A page whose http://ss.test/<name> requests are answered from routes[name] (a file path),
+// routes['<dir>/'] + the rest for a name under <dir>/ (a folder), or routes['*'] + name.
 export async function openPage(browser, routes, html) {
   const page = await browser.newPage();
   page.on('console', (m) => { if (process.env.SS_JS_VERBOSE) console.error('page:', m.text()); });
@@ -36,6 +36,9 @@ export async function openPage(browser, routes, html) {
     const name = decodeURIComponent(url.pathname.slice(1));
     if (name === '') return req.respond({status: 200, contentType: 'text/html', body: html});
     let file = routes[name];
+    const slash = name.indexOf('/');  // routes['dir/']: a folder served under /dir/
+    if (!file && slash > 0 && routes[name.slice(0, slash + 1)] && !name.includes('..'))
+      file = path.join(routes[name.slice(0, slash + 1)], name.slice(slash + 1));
     if (!file && routes['*'] && !name.includes('..')) file = path.join(routes['*'], name);
     if (!file || !fs.existsSync(file)) {
       if (process.env.SS_JS_VERBOSE) console.error('404:', name);

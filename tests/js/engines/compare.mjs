@@ -46,9 +46,14 @@ export function summary(errs) {
 //            0.18 mixes in level 1 (the mirror's sun becomes a glow), and multiple-scattering
 //            energy compensation 1 + f0 (1 / E - 1) brightens rough gold up to 3.3x at r = 1
 //            (E = A + B = 1 - ln 2 there); dielectrics (f0 = 0.04) are close.
+//   khronos: the mirror differs by 8-bit output alone; r = 1/3 falls between two of our levels
+//            (lod 4/3) where the panel has one; rough metals are brightened by the viewer's
+//            multiple-scattering term (Fdez-Aguera 2019: 1.29x at r = 2/3, 2.2x at r = 1, as
+//            predicted from our DFG table); dielectrics weight their diffuse by 1 - F.
 const TOLERANCE = {
   babylon: {metal: [0.015, 0.10, 0.10, 0.30], dielectric: [0.10, 0.10, 0.10, 0.10]},
   filament: {metal: [0.40, 0.15, 0.45, 3.0], dielectric: [0.10, 0.10, 0.10, 0.10]},
+  khronos: {metal: [0.02, 0.12, 0.35, 1.5], dielectric: [0.08, 0.08, 0.08, 0.08]},
 };
 export function tolerance(engine, e) {
   const t = TOLERANCE[engine][e.material];

@@ -1,8 +1,8 @@
 // node run_engine.mjs ENGINE REF.png W COLS EV OUT_DIR ok=FILE mistake=FILE ...
-// Renders each file in the engine (babylon: a .env; filament: an IBL .ktx) and compares it with
-// REF.png's split-sum panel (compare.mjs). The case named "ok" (what `splitsum bake --target`
-// wrote) must keep every sphere within its tolerance; every other case (make_variants.py: one
-// deliberate mistake each) must break at least one. Writes OUT_DIR/<engine>.json and
+// Renders each file in the engine (babylon: a .env; filament: an IBL .ktx; khronos: the folder of
+// the sample viewer's set) and compares it with REF.png's split-sum panel (compare.mjs). The case
+// named "ok" (what `splitsum bake --target` wrote) must keep every sphere within its tolerance;
+// every other case (make_variants.py: one deliberate mistake each) must break at least one. Writes OUT_DIR/<engine>.json and
 // OUT_DIR/<engine>_<case>.png; exits 77 (skip) where Chromium cannot start, 1 on a failed check.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -13,15 +13,22 @@ import {sphereErrors, summary, tolerance} from './compare.mjs';
 const linearToSrgb = (v) => (v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055);
 const here = path.dirname(fileURLToPath(import.meta.url));
 const [engineName, ref, W, COLS, EV, outDir, ...cases] = process.argv.slice(2);
-// Per engine: its script, the page's entry point, the file extension, and how its output bytes
-// decode to linear (Babylon's PBR output always goes back to gamma space, pow(1 / 2.2), in
-// applyImageProcessing; Filament without post-processing writes linear values).
+// Per engine: its script, the page's entry point, the file extension ('' for a folder: the
+// Khronos viewer's set), and how its output bytes decode to linear (Babylon's PBR output always
+// goes back to gamma space, pow(1 / 2.2), in applyImageProcessing; Filament without
+// post-processing writes linear values; the Khronos viewer without tone mapping writes
+// pow(linear, 1 / 2.2), tonemapping.glsl linearTosRGB). `module`: the engine is an ES module the
+// page imports; `scripts`: classic scripts loaded before it.
+const nm = path.join(here, '..', 'node_modules'), viewer = path.join(nm, '@khronosgroup', 'gltf-viewer', 'dist');
 const ENGINES = {
-  babylon: {lib: path.join(here, '..', 'node_modules', 'babylonjs', 'babylon.js'), page: 'babylon_page.js',
+  babylon: {lib: path.join(nm, 'babylonjs', 'babylon.js'), page: 'babylon_page.js',
     render: 'renderBabylon', ext: 'env', decode: (u) => Math.pow(u, 2.2)},
-  filament: {lib: path.join(here, '..', 'node_modules', 'filament', 'filament.js'), page: 'filament_page.js',
+  filament: {lib: path.join(nm, 'filament', 'filament.js'), page: 'filament_page.js',
     render: 'renderFilament', ext: 'ktx', decode: (u) => u, pagePerCase: true,  // one Filament module per page
-    extra: {'filament.wasm': path.join(here, '..', 'node_modules', 'filament', 'filament.wasm')}},
+    extra: {'filament.wasm': path.join(nm, 'filament', 'filament.wasm')}},
+  khronos: {lib: path.join(viewer, 'gltf-viewer.module.js'), page: 'khronos_page.js', render: 'renderKhronos',
+    ext: '', decode: (u) => Math.pow(u, 2.2), module: true, scripts: ['libs/libktx.js'],
+    extra: Object.fromEntries(['libktx.js', 'libktx.wasm', 'mikktspace_bg.wasm'].map((f) => [`libs/${f}`, path.join(viewer, 'libs', f)]))},
 };
 const eng = ENGINES[engineName];
 const width = Number(W), cols = Number(COLS), ev = Number(EV);
@@ -29,12 +36,14 @@ const {browser, error} = await launch();
 if (!browser) { console.log(`${engineName}: skipped: chromium cannot start: ${error}`); process.exit(77); }
 const routes = {'engine.js': eng.lib, 'common.js': path.join(here, 'page_common.js'), 'page.js': path.join(here, eng.page),
   'ref.png': ref, ...(eng.extra || {})};
-for (const c of cases) { const [name, file] = c.split('='); routes[`${name}.${eng.ext}`] = file; }
+const caseUrl = (name) => (eng.ext ? `/${name}.${eng.ext}` : `/${name}`);
+for (const c of cases) { const [name, file] = c.split('='); routes[caseUrl(name).slice(1) + (eng.ext ? '' : '/')] = file; }
 let failed = 0;
 const report = {engine: engineName, width, cols, ev, cases: []};
 try {
-  const html = '<html><body><script src="/engine.js"></script><script src="/common.js"></script>' +
-    '<script src="/page.js"></script></body></html>';
+  const html = '<html><body>' + (eng.scripts || []).map((f) => `<script src="/${f}"></script>`).join('') +
+    (eng.module ? '' : '<script src="/engine.js"></script>') + '<script src="/common.js"></script>' +
+    `<script ${eng.module ? 'type="module" ' : ''}src="/page.js"></script></body></html>`;
   let page = await openPage(browser, routes, html);
   const refImg = await page.evaluate(() => window.readPng('/ref.png'));
   const panel = (refImg.width - 8) / 3, height = refImg.height;  // split-sum | 4 px | truth | 4 px | difference
@@ -49,7 +58,7 @@ try {
       await page.close();
       page = await openPage(browser, routes, html);
     }
-    const px = await page.evaluate((f, u, w, h, k, e) => window[f](u, w, h, k, e), eng.render, `/${name}.${eng.ext}`,
+    const px = await page.evaluate((f, u, w, h, k, e) => window[f](u, w, h, k, e), eng.render, caseUrl(name),
       width, height, cols, ev);
     const ms = Date.now() - t0;
     const errs = sphereErrors(refPanel, px, width, height, cols, ['metal', 'dielectric'], eng.decode);
