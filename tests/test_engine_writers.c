@@ -1,7 +1,7 @@
 /* The engine writers (splitsum/engines.h) without an engine, so that the sanitizer and valgrind
  * runs cover them (the browser and Python checks skip there): schedules, the SH conversions
  * reconstruct E(n) / pi (Babylon's with its band factors, in its frame), RGBD round trip, the
- * files' structure, the Khronos viewer's tables (lut_sheen_E.png's channel, axes and BRDF), and
+ * files' structure, EXT_lights_image_based's frame, the Khronos viewer's tables (lut_sheen_E.png's channel, axes and BRDF), and
  * refusals that leave no file. */
 #include <math.h>
 #include <stdio.h>
@@ -128,6 +128,45 @@ done:
     ss_image_free(&ggx);
 }
 
+/* EXT_lights_image_based in Babylon's frame (write_gltf_ibl.c): the file's +X face is our -X
+ * face turned 180 degrees (RGBD, 8-bit), and the SH has the Condon-Shortley phase with the terms
+ * odd in x negated once more, so l = 1 reads (-E_1-1, E_10, E_11). */
+static void check_gltf_frame(const char *dir, const ss_cubemap *cm, const ss_sh *e, const unsigned char *json)
+{
+    char path[1200];
+    ss_image px = {0};
+    snprintf(path, sizeof path, "%s/engine_writers_L0_px.png", dir);
+    CHECK(ss_read_png(path, NULL, &px, NULL) == SS_OK && px.width == cm->size);
+    const float *nx = ss_cubemap_face(cm, 0, SS_FACE_NX);
+    int w = cm->size;
+    for (int t = 0; px.width == w && t < 3; t++) {
+        int x = t * 5 % w, y = t * 7 % w;
+        double d = px.data[((size_t)y * w + x) * 4 + 3];
+        const float *want = nx + 4 * ((size_t)(w - 1 - y) * w + (w - 1 - x));
+        for (int c = 0; c < 3; c++) {
+            double v = pow(png_value(&px, x, y, c), 2.2) / d;
+            CHECK_NEAR(v, want[c], 0.03 * want[c] + 2e-3);
+        }
+    }
+    ss_image_free(&px);
+    const char *p = json ? strstr((const char *)json, "\"irradianceCoefficients\": [") : NULL;
+    double c[12];
+    for (int i = 0; p && i < 12; i++) {
+        while (*p && !(*p == '-' || (*p >= '0' && *p <= '9')))
+            p++;
+        char *end;
+        c[i] = strtod(p, &end);
+        p = end;
+    }
+    CHECK(p != NULL);
+    if (p) {
+        CHECK_NEAR(c[0], e->c[0][0], 1e-6 * (1 + fabs(e->c[0][0])));
+        CHECK_NEAR(c[3], -e->c[1][0], 1e-6 * (1 + fabs(e->c[1][0])));
+        CHECK_NEAR(c[6], e->c[2][0], 1e-6 * (1 + fabs(e->c[2][0])));
+        CHECK_NEAR(c[9], e->c[3][0], 1e-6 * (1 + fabs(e->c[3][0])));
+    }
+}
+
 static void check_files(const ss_cubemap *cm, const ss_sh *e)
 {
     char path[1200], dir[1024];
@@ -160,6 +199,8 @@ static void check_files(const ss_cubemap *cm, const ss_sh *e)
     snprintf(path, sizeof path, "%s/engine_writers.gltf", dir);
     b = test_read_file(path, &n);
     CHECK(b && strstr((const char *)b, "\"EXT_lights_image_based\"") && strstr((const char *)b, "\"specularImageSize\": 16"));
+    CHECK(b && !strstr((const char *)b, "\"nodes\"")); /* a scene's node list must not be empty */
+    check_gltf_frame(dir, cm, e, b);
     free(b);
     check_khronos_luts(dir);
 

@@ -11,7 +11,8 @@
  *   khronos   the glTF-IBL-Sampler's set for the Khronos sample viewer (ggx / charlie / lambertian
  *             KTX2, LUT PNGs with the sheen albedo E), linear roughness over the stored levels; and glTF
  *             EXT_lights_image_based (RGBD PNG faces, levels down to 16 x 16, linear roughness,
- *             irradiance SH in Babylon's basis signs)
+ *             irradiance SH in Babylon's basis signs, cube and SH in the frame Babylon's glTF
+ *             loader gives them: mirrored in x, faces turned 180 degrees; write_gltf_ibl.c)
  * Every direction convention is the library's (cubemap.h), which is each engine's cube lookup
  * frame; docs/engines.md says where each convention was taken from.
  */
@@ -62,7 +63,9 @@ ss_status ss_save_filament_sh_text(const char *path, const ss_sh *irradiance, ss
 ss_status ss_save_babylon_env(const char *path, const ss_cubemap *cm, const ss_sh *irradiance, ss_error *err);
 
 /* Writes glTF EXT_lights_image_based: DIR/NAME.gltf and DIR/NAME_<level>_<face>.png (RGBD),
- * every level of cm, the irradiance SH with the Condon-Shortley phase. Each file atomic. */
+ * every level of cm, the irradiance SH with the Condon-Shortley phase, both in Babylon's
+ * left-handed glTF frame (x -> -x; the faces turned 180 degrees for its upload). Each file
+ * atomic. */
 ss_status ss_save_gltf_ibl(const char *dir, const char *name, const ss_cubemap *cm, const ss_sh *irradiance,
                            ss_error *err);
 
