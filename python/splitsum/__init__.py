@@ -20,7 +20,7 @@ import numpy as np
 from . import _native as N
 
 __all__ = ["SplitsumError", "load", "prefilter", "bake", "lut", "sh", "save_cubemap", "level_roughness",
-           "engine_roughness", "save_filament_ktx", "save_babylon_env"]
+           "engine_roughness", "save_filament_ktx", "save_babylon_env", "gltf_ibl_levels", "save_gltf_ibl"]
 
 _lib = None
 
@@ -309,6 +309,23 @@ def save_babylon_env(path, levels, sh_irradiance):
     """Babylon's .env as `bake --target babylon` writes it; levels: the full chain, filtered at
     engine_roughness("babylon", size); sh_irradiance: (9, 3) irradiance as sh() returns."""
     _save_engine(_l().ss_save_babylon_env, path, levels, sh_irradiance)
+
+
+def gltf_ibl_levels(size):
+    """The level count EXT_lights_image_based gets for face size `size` (down to 16 x 16); the
+    levels sit at linear roughness, prefilter(..., levels=gltf_ibl_levels(size))."""
+    return _l().ss_gltf_ibl_levels(int(size))
+
+
+def save_gltf_ibl(folder, name, levels, sh_irradiance):
+    """glTF EXT_lights_image_based as `bake --target khronos` writes it: folder/name.gltf and its
+    RGBD face PNGs; sh_irradiance: (9, 3) irradiance as sh() returns."""
+    cm, err = _cube_of_levels(levels), N.Error()
+    try:
+        _check(_l().ss_save_gltf_ibl(str(folder).encode(), str(name).encode(), ctypes.byref(cm),
+                                     ctypes.byref(_sh_struct(sh_irradiance)), ctypes.byref(err)), err)
+    finally:
+        _l().ss_cubemap_free(ctypes.byref(cm))
 
 
 def save_cubemap(path, levels, pixel="rgba16f"):

@@ -118,6 +118,8 @@ _PROTOTYPES = {
     "ss_engine_roughness": (c_double, [c_int, c_int, c_int, c_int]),
     "ss_save_filament_ktx": (c_int, [c_char_p, P(Cubemap), P(SH), P(Error)]),
     "ss_save_babylon_env": (c_int, [c_char_p, P(Cubemap), P(SH), P(Error)]),
+    "ss_save_gltf_ibl": (c_int, [c_char_p, c_char_p, P(Cubemap), P(SH), P(Error)]),
+    "ss_gltf_ibl_levels": (c_int, [c_int]),
     "ss_prefilter_options_size": (c_size_t, []),
 }
 

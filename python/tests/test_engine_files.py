@@ -110,6 +110,17 @@ def test_khronos_set(baked):
         assert (k / "ext_lights_image_based" / img["uri"]).is_file()
 
 
+def test_save_gltf_ibl(tmp_path):
+    env = splitsum.load("builtin:sky", face_size=32)
+    levels = splitsum.prefilter(env, size=32, levels=splitsum.gltf_ibl_levels(32))
+    assert len(levels) == 2  # down to 16 x 16
+    splitsum.save_gltf_ibl(tmp_path, "probe", levels, splitsum.sh(env))
+    g = json.loads((tmp_path / "probe.gltf").read_text())
+    assert g["scenes"] == [{"extensions": {"EXT_lights_image_based": {"light": 0}}}]
+    assert [len(m) for m in g["extensions"]["EXT_lights_image_based"]["lights"][0]["specularImages"]] == [6, 6]
+    assert all((tmp_path / img["uri"]).is_file() for img in g["images"])
+
+
 def test_khronos_charlie_too_small(cli, tmp_path):
     r = subprocess.run([cli, "bake", "-o", str(tmp_path / "x"), "--size", "64", "--charlie-size", "8", "--lut-size",
                         "16", "--target", "khronos", "--quiet"], capture_output=True, text=True)
