@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The engine targets checked by the engines themselves (docs/engines.md): headless Chromium
 # (Debian's chromium, WebGL through SwiftShader) renders spheres lit by `splitsum bake --target`
-# output in Babylon.js, Filament and the Khronos glTF Sample Viewer, reads the pixels back and
-# compares them with `splitsum render`'s split-sum panel; each deliberate mistake
+# output in Babylon.js (our .env, and our EXT_lights_image_based glTF through its glTF loader),
+# Filament and the Khronos glTF Sample Viewer, reads the pixels back and compares them with
+# `splitsum render`'s split-sum panel; each deliberate mistake
 # (tests/js/engines/make_variants.py: face order, flipped axis, roughness schedule, SH or diffuse
-# scale) must break the tolerance the real output keeps.
+# scale, the glTF's faces left in our own frame) must break the tolerance the real output keeps.
 # Skips (77) where Chromium cannot start, and under the sanitizers / valgrind (system tools).
 set -u
 : "${SS_SOURCE_DIR:?}" "${SS_TEST_TMP:?}" "${SPLITSUM:?}" "${SS_BUILD_DIR:?}"
@@ -33,19 +34,21 @@ size=64 W=256 cols=4 ev=-2
   --tonemap clamp --exposure $ev --samples 4 --env-size $size --threads 2 >/dev/null || exit 1
 cp "$work/ref.png" "$work/out/reference.png"
 rc=0 skipped=0
-# engine, what bake wrote for it, the variants' suffix (none: a folder, the sample viewer's set),
-# its npm package, the diffuse mistake's name (the viewer's diffuse is a cube, not SH)
-for spec in "babylon babylon/environment.env .env babylonjs sh" "filament filament/filament_ibl.ktx .ktx filament sh" \
-  "khronos khronos - @khronosgroup/gltf-viewer diffuse"; do
+# engine, what bake wrote for it, the variants' suffix (-: a folder: the sample viewer's set, the
+# glTF with its faces), its npm package, its deliberate mistakes (make_variants.py)
+for spec in "babylon babylon/environment.env .env babylonjs faces,axis,schedule,sh" \
+  "babylon_gltf khronos/ext_lights_image_based - babylonjs-loaders faces,axis,schedule,sh,unflipped" \
+  "filament filament/filament_ibl.ktx .ktx filament faces,axis,schedule,sh" \
+  "khronos khronos - @khronosgroup/gltf-viewer faces,axis,schedule,diffuse"; do
   set -- $spec
   ext=$3
   [ "$ext" = - ] && ext=
   [ -d "$js/node_modules/$4" ] || { echo "test_engines: $1: skipped: $js/node_modules/$4 missing"; exit 1; }
   SPLITSUM_LIBRARY="$SS_BUILD_DIR/libsplitsum.so" PYTHONPATH="$SS_SOURCE_DIR/python" PYTHONDONTWRITEBYTECODE=1 \
     "$py" "$js/engines/make_variants.py" "$1" $size "$work/var_$1" "$work/bake/$2" || exit 1
-  v=$work/var_$1
-  node "$js/engines/run_engine.mjs" "$1" "$work/ref.png" $W $cols $ev "$work/out" ok="$work/bake/$2" \
-    faces="$v/faces$ext" axis="$v/axis$ext" schedule="$v/schedule$ext" $5="$v/$5$ext"
+  cases=()
+  for m in ${5//,/ }; do cases+=("$m=$work/var_$1/$m$ext"); done
+  node "$js/engines/run_engine.mjs" "$1" "$work/ref.png" $W $cols $ev "$work/out" ok="$work/bake/$2" "${cases[@]}"
   r=$?
   case $r in
     0) echo "test_engines: $1: our file within tolerance, every deliberate mistake breaks it" ;;

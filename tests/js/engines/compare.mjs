@@ -46,6 +46,9 @@ export function summary(errs) {
 //            0.18 mixes in level 1 (the mirror's sun becomes a glow), and multiple-scattering
 //            energy compensation 1 + f0 (1 / E - 1) brightens rough gold up to 3.3x at r = 1
 //            (E = A + B = 1 - ln 2 there); dielectrics (f0 = 0.04) are close.
+//   babylon_gltf: as babylon, but Babylon's loader reads the extension's levels at
+//            lod = (L - 1) log2(size r^2) / log2(size), not the spec's even spacing in roughness:
+//            r = 1/3 reads the level of r ~ 0.47, r = 2/3 that of r ~ 0.8.
 //   khronos: the mirror differs by 8-bit output alone; r = 1/3 falls between two of our levels
 //            (lod 4/3) where the panel has one; rough metals are brightened by the viewer's
 //            multiple-scattering term (Fdez-Aguera 2019: 1.29x at r = 2/3, 2.2x at r = 1, as
@@ -53,6 +56,7 @@ export function summary(errs) {
 const TOLERANCE = {
   babylon: {metal: [0.015, 0.10, 0.10, 0.30], dielectric: [0.10, 0.10, 0.10, 0.10]},
   filament: {metal: [0.40, 0.15, 0.45, 3.0], dielectric: [0.10, 0.10, 0.10, 0.10]},
+  babylon_gltf: {metal: [0.015, 0.40, 0.13, 0.30], dielectric: [0.08, 0.08, 0.08, 0.08]},
   khronos: {metal: [0.02, 0.12, 0.35, 1.5], dielectric: [0.08, 0.08, 0.08, 0.08]},
 };
 export function tolerance(engine, e) {

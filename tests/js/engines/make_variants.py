@@ -2,17 +2,21 @@
 writes, through python/splitsum (the same writers): the engine tests show that each of them
 breaks the comparison with `splitsum render` that the correct file passes.
 
-    make_variants.py ENGINE SIZE OUT_DIR [GOOD_SET]     (ENGINE: babylon | filament | khronos)
+    make_variants.py ENGINE SIZE OUT_DIR [GOOD_SET]
+        ENGINE: babylon | filament | khronos | babylon_gltf (EXT_lights_image_based)
 
 writes OUT_DIR/<mistake>.<ext> (khronos: OUT_DIR/<mistake>/, a copy of the sample viewer's set in
-GOOD_SET, the bake's khronos/ folder, with the mistake in its cubes) for mistake in
+GOOD_SET, the bake's khronos/ folder, with the mistake in its cubes; babylon_gltf:
+OUT_DIR/<mistake>/ibl.gltf and its faces) for mistake in
     faces     +X and -X exchanged (a wrong face order)
     axis      the environment mirrored in z (a flipped axis: the left/right-handed conversion
               forgotten, or applied twice)
     schedule  the levels filtered at another engine's roughness per level
-              (babylon: Filament's; filament: Babylon's; khronos: Filament's)
+              (babylon: Filament's; filament: Babylon's; khronos, babylon_gltf: Filament's)
     sh        the SH irradiance scaled by 1 / pi (a wrong SH scale); khronos, which has no SH:
     diffuse   the Lambert cube scaled by 1 / pi (irradiance / pi^2, a wrong diffuse scale)
+    unflipped (babylon_gltf) the faces and SH in our own frame, as the KTX2 files hold them: not
+              mirrored in x and turned for Babylon's loader (write_gltf_ibl.c)
 """
 import os
 import shutil
@@ -73,11 +77,44 @@ def khronos(size, out, good):
                 shutil.copyfile(os.path.join(good, f), dst)
 
 
+def mirror_x(levels):
+    """Our radiance at (-x, y, z): +X and -X trade places, every face mirrored left-right."""
+    out = []
+    for a in levels:
+        b = a[:, :, ::-1].copy()
+        b[0], b[1] = a[1][:, ::-1], a[0][:, ::-1]
+        out.append(b)
+    return out
+
+
+def gltf_ibl(size, out):
+    env = splitsum.load("builtin:sky", face_size=size)
+    sh = splitsum.sh(env)
+    levels = splitsum.gltf_ibl_levels(size)
+    good = splitsum.prefilter(env, size=size, levels=levels)
+    wrong = splitsum.level_roughness(levels, mapping="filament")  # cmgen's curve at our level count
+    # the writer mirrors x and turns every face (an involution): handing it the cube already so
+    # treated writes our own frame
+    turned = [a[:, ::-1, ::-1] for a in mirror_x(good)]
+    variants = {
+        "faces": (swap_x(good), sh),
+        "axis": (mirror_z(good), splitsum.sh(mirror_z([env])[0])),
+        "schedule": (splitsum.prefilter(env, size=size, roughness=wrong), sh),
+        "sh": (good, sh / np.pi),
+        "unflipped": (turned, splitsum.sh(mirror_x([env])[0])),
+    }
+    for name, (lv, coeffs) in variants.items():
+        os.makedirs(os.path.join(out, name), exist_ok=True)
+        splitsum.save_gltf_ibl(os.path.join(out, name), "ibl", lv, coeffs)
+
+
 def main():
     engine, size, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
     os.makedirs(out, exist_ok=True)
     if engine == "khronos":
         return khronos(size, out, sys.argv[4])
+    if engine == "babylon_gltf":
+        return gltf_ibl(size, out)
     other = {"babylon": "filament", "filament": "babylon"}[engine]
     env = splitsum.load("builtin:sky", face_size=size)
     sh = splitsum.sh(env)

@@ -1,9 +1,11 @@
 // node run_engine.mjs ENGINE REF.png W COLS EV OUT_DIR ok=FILE mistake=FILE ...
-// Renders each file in the engine (babylon: a .env; filament: an IBL .ktx; khronos: the folder of
-// the sample viewer's set) and compares it with REF.png's split-sum panel (compare.mjs). The case
-// named "ok" (what `splitsum bake --target` wrote) must keep every sphere within its tolerance;
-// every other case (make_variants.py: one deliberate mistake each) must break at least one. Writes OUT_DIR/<engine>.json and
-// OUT_DIR/<engine>_<case>.png; exits 77 (skip) where Chromium cannot start, 1 on a failed check.
+// Renders each file in the engine (babylon: a .env; babylon_gltf: a folder with our
+// EXT_lights_image_based glTF; filament: an IBL .ktx; khronos: the folder of the sample viewer's
+// set) and compares it with REF.png's split-sum panel (compare.mjs). The case named "ok" (what
+// `splitsum bake --target` wrote) must keep every sphere within its tolerance; every other case
+// (make_variants.py: one deliberate mistake each) must break at least one. Writes
+// OUT_DIR/<engine>.json and OUT_DIR/<engine>_<case>.png; exits 77 (skip) where Chromium cannot
+// start, 1 on a failed check.
 import fs from 'node:fs';
 import path from 'node:path';
 import {fileURLToPath} from 'node:url';
@@ -13,21 +15,27 @@ import {sphereErrors, summary, tolerance} from './compare.mjs';
 const linearToSrgb = (v) => (v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055);
 const here = path.dirname(fileURLToPath(import.meta.url));
 const [engineName, ref, W, COLS, EV, outDir, ...cases] = process.argv.slice(2);
-// Per engine: its script, the page's entry point, the file extension ('' for a folder: the
-// Khronos viewer's set), and how its output bytes decode to linear (Babylon's PBR output always
-// goes back to gamma space, pow(1 / 2.2), in applyImageProcessing; Filament without
-// post-processing writes linear values; the Khronos viewer without tone mapping writes
-// pow(linear, 1 / 2.2), tonemapping.glsl linearTosRGB). `module`: the engine is an ES module the
-// page imports; `scripts`: classic scripts loaded before it.
+// Per engine: its script (`lib`, served as /engine.js), the classic scripts the page loads in
+// order (`scripts`; `module`: the page imports /engine.js as an ES module instead), the page's
+// entry point, the file extension ('' for a folder: the Khronos viewer's set, a glTF with its
+// images), and how its output bytes decode to linear (Babylon's PBR output always goes back to
+// gamma space, pow(1 / 2.2), in applyImageProcessing; Filament without post-processing writes
+// linear values; the Khronos viewer without tone mapping writes pow(linear, 1 / 2.2),
+// tonemapping.glsl linearTosRGB).
 const nm = path.join(here, '..', 'node_modules'), viewer = path.join(nm, '@khronosgroup', 'gltf-viewer', 'dist');
+const gamma = (u) => Math.pow(u, 2.2);
 const ENGINES = {
-  babylon: {lib: path.join(nm, 'babylonjs', 'babylon.js'), page: 'babylon_page.js',
-    render: 'renderBabylon', ext: 'env', decode: (u) => Math.pow(u, 2.2)},
-  filament: {lib: path.join(nm, 'filament', 'filament.js'), page: 'filament_page.js',
+  babylon: {lib: path.join(nm, 'babylonjs', 'babylon.js'), scripts: ['engine.js'], page: 'babylon_page.js',
+    render: 'renderBabylon', ext: 'env', decode: gamma},
+  // EXT_lights_image_based through Babylon's glTF loader (the same page and scene)
+  babylon_gltf: {lib: path.join(nm, 'babylonjs', 'babylon.js'), scripts: ['engine.js', 'loaders.js'],
+    page: 'babylon_page.js', render: 'renderBabylonGltf', ext: '', decode: gamma,
+    extra: {'loaders.js': path.join(nm, 'babylonjs-loaders', 'babylonjs.loaders.js')}},
+  filament: {lib: path.join(nm, 'filament', 'filament.js'), scripts: ['engine.js'], page: 'filament_page.js',
     render: 'renderFilament', ext: 'ktx', decode: (u) => u, pagePerCase: true,  // one Filament module per page
     extra: {'filament.wasm': path.join(nm, 'filament', 'filament.wasm')}},
-  khronos: {lib: path.join(viewer, 'gltf-viewer.module.js'), page: 'khronos_page.js', render: 'renderKhronos',
-    ext: '', decode: (u) => Math.pow(u, 2.2), module: true, scripts: ['libs/libktx.js'],
+  khronos: {lib: path.join(viewer, 'gltf-viewer.module.js'), scripts: ['libs/libktx.js'], module: true,
+    page: 'khronos_page.js', render: 'renderKhronos', ext: '', decode: gamma,
     extra: Object.fromEntries(['libktx.js', 'libktx.wasm', 'mikktspace_bg.wasm'].map((f) => [`libs/${f}`, path.join(viewer, 'libs', f)]))},
 };
 const eng = ENGINES[engineName];
@@ -41,9 +49,8 @@ for (const c of cases) { const [name, file] = c.split('='); routes[caseUrl(name)
 let failed = 0;
 const report = {engine: engineName, width, cols, ev, cases: []};
 try {
-  const html = '<html><body>' + (eng.scripts || []).map((f) => `<script src="/${f}"></script>`).join('') +
-    (eng.module ? '' : '<script src="/engine.js"></script>') + '<script src="/common.js"></script>' +
-    `<script ${eng.module ? 'type="module" ' : ''}src="/page.js"></script></body></html>`;
+  const html = '<html><body>' + eng.scripts.map((f) => `<script src="/${f}"></script>`).join('') +
+    `<script src="/common.js"></script><script ${eng.module ? 'type="module" ' : ''}src="/page.js"></script></body></html>`;
   let page = await openPage(browser, routes, html);
   const refImg = await page.evaluate(() => window.readPng('/ref.png'));
   const panel = (refImg.width - 8) / 3, height = refImg.height;  // split-sum | 4 px | truth | 4 px | difference
