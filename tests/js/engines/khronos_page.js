@@ -113,7 +113,9 @@ window.renderKhronos = async function (setUrl, width, height, cols, ev) {
   // loadEnvironment loads lut_sheen_E.png but marks its texture initialized, so version 1.1.0
   // never uploads it (an empty texture: E = 0, no sheen albedo scaling); ours goes through the
   // viewer's PNG upload like the other tables
-  env.textures[env.sheenELUT.index].initialized = false;
+  const sheenE = env.textures[env.sheenELUT.index];
+  if (!env.images[sheenE.source].image) throw new Error(`${setUrl}/lut_sheen_E.png: the viewer could not load it`);
+  sheenE.initialized = false;
   if (sheenLevels !== levels) throw new Error('ggx and charlie cubes differ in level count (the viewer has one u_MipCount)');
   // the viewer samples lod = roughness (u_MipCount - 1) over the levels we stored; no HDR rescale
   env.mipCount = levels;
