@@ -1,16 +1,19 @@
 /* The engine writers (splitsum/engines.h) without an engine, so that the sanitizer and valgrind
  * runs cover them (the browser and Python checks skip there): schedules, the SH conversions
  * reconstruct E(n) / pi (Babylon's with its band factors, in its frame), RGBD round trip, the
- * files' structure, and refusals that leave no file. */
+ * files' structure, EXT_lights_image_based's frame, the Khronos viewer's tables (lut_sheen_E.png's channel, axes and BRDF), and
+ * refusals that leave no file. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "io/formats.h"
 #include "io/pixel.h"
 #include "splitsum/engines.h"
 #include "splitsum/io.h"
+#include "splitsum/lut.h"
 #include "splitsum/prefilter.h"
 #include "testutil.h"
 
@@ -73,6 +76,97 @@ static void check_rgbd(void)
     CHECK(out[3 * 4] == 0 && out[3 * 4 + 3] == 255);
 }
 
+/* ss_read_png decodes colour as sRGB; the tables hold plain values */
+static double png_value(const ss_image *img, int x, int y, int c)
+{
+    double v = img->data[((size_t)y * img->width + x) * 4 + c];
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
+}
+
+/* The sample viewer's tables: lut_sheen_E.png is grey (the viewer reads .r), column i at
+ * n.v = (i + 0.5) / N, row j at roughness (j + 0.5) / N from the top, and holds the sheen BRDF's
+ * albedo under the Charlie visibility, not the Ashikhmin one of lut_charlie.png (the IBL term). */
+static void check_khronos_luts(const char *dir)
+{
+    enum { N = 16 };
+    CHECK(ss_save_khronos_luts(dir, N, 1, NULL) == SS_OK);
+    ss_lut_options lo;
+    ss_lut_options_default(&lo);
+    lo.size = N;
+    char path[1200];
+    ss_image sheen = {0}, charlie = {0}, ggx = {0};
+    snprintf(path, sizeof path, "%s/lut_sheen_E.png", dir);
+    CHECK(ss_read_png(path, NULL, &sheen, NULL) == SS_OK && sheen.width == N && sheen.height == N);
+    snprintf(path, sizeof path, "%s/lut_charlie.png", dir);
+    CHECK(ss_read_png(path, NULL, &charlie, NULL) == SS_OK && charlie.width == N);
+    snprintf(path, sizeof path, "%s/lut_ggx.png", dir);
+    CHECK(ss_read_png(path, NULL, &ggx, NULL) == SS_OK && ggx.width == N);
+    if (sheen.width != N || charlie.width != N || ggx.width != N)
+        goto done;
+    double worst = 0.0, vis_gap = 0.0;
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++) {
+            double mu = ss_lut_texel_nov(&lo, i), r = ss_lut_texel_roughness(&lo, j);
+            double e = ss_fgd_charlie(mu, r, SS_CHARLIE_V_CHARLIE);
+            e = e < 1.0 ? e : 1.0; /* above 1 at grazing, low roughness: the PNG saturates */
+            double got = png_value(&sheen, i, j, 0);
+            worst = fmax(worst, fabs(got - e));
+            CHECK(png_value(&sheen, i, j, 1) == got && png_value(&sheen, i, j, 2) == got);
+            vis_gap = fmax(vis_gap, fabs(png_value(&charlie, i, j, 2) - got));
+        }
+    CHECK(worst < 1e-4);
+    CHECK(vis_gap > 0.05);
+    /* row 0 is the smoothest: at n.v = 0.53 the sheen albedo grows with roughness */
+    CHECK(png_value(&sheen, 8, 0, 0) < 0.01 && png_value(&sheen, 8, 0, 0) < png_value(&sheen, 8, N - 1, 0));
+    double a, b;
+    ss_fgd_ggx(ss_lut_texel_nov(&lo, 5), ss_lut_texel_roughness(&lo, 9), &a, &b);
+    CHECK_NEAR(png_value(&ggx, 5, 9, 0), a, 1e-4);
+    CHECK_NEAR(png_value(&ggx, 5, 9, 1), b, 1e-4);
+done:
+    ss_image_free(&sheen);
+    ss_image_free(&charlie);
+    ss_image_free(&ggx);
+}
+
+/* EXT_lights_image_based in Babylon's frame (write_gltf_ibl.c): the file's +X face is our -X
+ * face turned 180 degrees (RGBD, 8-bit), and the SH has the Condon-Shortley phase with the terms
+ * odd in x negated once more, so l = 1 reads (-E_1-1, E_10, E_11). */
+static void check_gltf_frame(const char *dir, const ss_cubemap *cm, const ss_sh *e, const unsigned char *json)
+{
+    char path[1200];
+    ss_image px = {0};
+    snprintf(path, sizeof path, "%s/engine_writers_L0_px.png", dir);
+    CHECK(ss_read_png(path, NULL, &px, NULL) == SS_OK && px.width == cm->size);
+    const float *nx = ss_cubemap_face(cm, 0, SS_FACE_NX);
+    int w = cm->size;
+    for (int t = 0; px.width == w && t < 3; t++) {
+        int x = t * 5 % w, y = t * 7 % w;
+        double d = px.data[((size_t)y * w + x) * 4 + 3];
+        const float *want = nx + 4 * ((size_t)(w - 1 - y) * w + (w - 1 - x));
+        for (int c = 0; c < 3; c++) {
+            double v = pow(png_value(&px, x, y, c), 2.2) / d;
+            CHECK_NEAR(v, want[c], 0.03 * want[c] + 2e-3);
+        }
+    }
+    ss_image_free(&px);
+    const char *p = json ? strstr((const char *)json, "\"irradianceCoefficients\": [") : NULL;
+    double c[12];
+    for (int i = 0; p && i < 12; i++) {
+        while (*p && !(*p == '-' || (*p >= '0' && *p <= '9')))
+            p++;
+        char *end;
+        c[i] = strtod(p, &end);
+        p = end;
+    }
+    CHECK(p != NULL);
+    if (p) {
+        CHECK_NEAR(c[0], e->c[0][0], 1e-6 * (1 + fabs(e->c[0][0])));
+        CHECK_NEAR(c[3], -e->c[1][0], 1e-6 * (1 + fabs(e->c[1][0])));
+        CHECK_NEAR(c[6], e->c[2][0], 1e-6 * (1 + fabs(e->c[2][0])));
+        CHECK_NEAR(c[9], e->c[3][0], 1e-6 * (1 + fabs(e->c[3][0])));
+    }
+}
+
 static void check_files(const ss_cubemap *cm, const ss_sh *e)
 {
     char path[1200], dir[1024];
@@ -105,7 +199,10 @@ static void check_files(const ss_cubemap *cm, const ss_sh *e)
     snprintf(path, sizeof path, "%s/engine_writers.gltf", dir);
     b = test_read_file(path, &n);
     CHECK(b && strstr((const char *)b, "\"EXT_lights_image_based\"") && strstr((const char *)b, "\"specularImageSize\": 16"));
+    CHECK(b && !strstr((const char *)b, "\"nodes\"")); /* a scene's node list must not be empty */
+    check_gltf_frame(dir, cm, e, b);
     free(b);
+    check_khronos_luts(dir);
 
     /* refusals: a chain Babylon cannot load, a name that would break the JSON; no file left */
     ss_error err;
