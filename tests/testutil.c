@@ -56,8 +56,10 @@ unsigned char *test_read_file(const char *path, size_t *n)
     fseek(fp, 0, SEEK_END);
     long len = ftell(fp);
     fseek(fp, 0, SEEK_SET);
-    unsigned char *buf = malloc(len > 0 ? (size_t)len : 1);
+    unsigned char *buf = malloc(len > 0 ? (size_t)len + 1 : 1);
     *n = buf && len > 0 && fread(buf, 1, (size_t)len, fp) == (size_t)len ? (size_t)len : 0;
+    if (buf)
+        buf[*n] = 0; /* a NUL after the bytes: text files can go to strstr */
     fclose(fp);
     return buf;
 }

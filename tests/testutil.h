@@ -36,8 +36,8 @@ extern int ss_test_checks;
 const char *test_data_dir(void);
 /* test_data_dir()/rel, or NULL when that file is absent (prints a skip note). */
 const char *test_data_path(const char *rel, char *buf, size_t n);
-/* The whole file, malloc'd (free it); *n its size, 0 when it could not be read whole. NULL when
- * it cannot be opened. */
+/* The whole file, malloc'd (free it) with a NUL after its bytes; *n its size, 0 when it could not
+ * be read whole. NULL when it cannot be opened. */
 unsigned char *test_read_file(const char *path, size_t *n);
 /* A path in the build's scratch folder. */
 const char *test_tmp_path(const char *name, char *buf, size_t n);
