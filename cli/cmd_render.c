@@ -31,7 +31,8 @@ static void render_usage(FILE *out)
             "  --lookup LIST       comma list of karis (default), filament, frostbite, hdrp, fitted:\n"
             "                      where the shader reads the LD cubes (splitsum/lookup.h); one strip\n"
             "                      and one error table per lookup, against the same ground truth\n"
-            "  --taps K            the fitted lookup's variant: 1 (default) or 2 LD fetches per lobe\n"
+            "  --taps K            the fitted lookup's variant: 1 (default), 2 or 4 LD fetches per lobe\n"
+            "                      (4: GGX; the sheen then reads its 2 taps)\n"
             "  --dominant-direction  the same as --lookup filament (not with --lookup)\n"
             "  --sheen-at-normal   the peers' Charlie fetch at n instead of R (the Khronos viewer's)\n"
             "  --diffuse sh|cube   dielectric diffuse from the L2 SH (default) or the Lambert cube\n"
@@ -221,6 +222,10 @@ int cmd_render(int argc, char **argv)
         } else if ((r = cli_opt(argc, argv, &i, "--taps", &v)) != 0) {
             if (r < 0 || !cli_int("--taps", v, 1, SS_LOOKUP_MAX_TAPS, &ro.taps))
                 return CLI_USAGE;
+            if (!ss_lookup_taps_valid(ro.taps)) {
+                cli_error("--taps: %d (the fitted lookup has 1, 2 or 4 taps)", ro.taps);
+                return CLI_USAGE;
+            }
         } else if ((r = cli_opt(argc, argv, &i, "--diffuse", &v)) != 0) {
             if (r < 0)
                 return CLI_USAGE;
@@ -313,7 +318,7 @@ int cmd_render(int argc, char **argv)
     for (int l = 0; l < res.lookups; l++) {
         if (res.lookups > 1 || res.lookup[0] != SS_LOOKUP_KARIS)
             printf("lookup: %s%s\n", ss_lookup_name(res.lookup[l]),
-                   res.lookup[l] == SS_LOOKUP_FITTED && ro.taps > 1 ? ", 2 taps" : "");
+                   res.lookup[l] != SS_LOOKUP_FITTED || ro.taps < 2 ? "" : ro.taps == 2 ? ", 2 taps" : ", 4 taps");
         for (int q = 0; q < 3; q++) {
             printf("%-11s", q == 0 ? "rel_l1" : q == 1 ? "rel_mean" : "truth_noise");
             if (q == 0)

@@ -1,6 +1,6 @@
 /* The lookups (splitsum/lookup.h): the peers' formulas at their known limits, the white furnace
  * for every lookup, the fitted tables regenerated bit for bit from the fitter, and the fitted
- * lookup measured against karis and filament (and 2 taps against 1) on an environment outside
+ * lookup measured against karis and filament (and 2 taps against 1, 4 against 2) on an environment outside
  * its training set. */
 #include <math.h>
 #include <stdlib.h>
@@ -116,9 +116,19 @@ static int render_all(const ss_cubemap *env, int size, int samples, unsigned mat
     return render_lookups(env, size, samples, materials, 0, SS_LOOKUP_KARIS, 1, res);
 }
 
-static int render_fitted2(const ss_cubemap *env, int size, int samples, ss_render_result *res)
+static int render_fitted(const ss_cubemap *env, int size, int samples, int taps, ss_render_result *res)
 {
-    return render_lookups(env, size, samples, SS_RENDER_METAL, 1, SS_LOOKUP_FITTED, 2, res);
+    return render_lookups(env, size, samples, SS_RENDER_METAL, 1, SS_LOOKUP_FITTED, taps, res);
+}
+
+/* Sum of rel_l1 over the metal spheres with r >= 0.6 of a one-lookup result. */
+static double rough_metal_l1(const ss_render_result *res)
+{
+    double sum = 0.0;
+    for (int s = 0; s < res->spheres; s++)
+        if (res->sphere[0][s].roughness >= 0.55)
+            sum += res->sphere[0][s].rel_l1;
+    return sum;
 }
 
 static void test_furnace(int small)
@@ -147,6 +157,21 @@ static void test_furnace(int small)
             continue;
         CHECK_MSG(fabs(sp->rel_mean) < 0.01 + sp->truth_noise, "furnace %s r=%.2f rel_mean %.4f noise %.4f",
                   ss_render_material_name(sp->material), sp->roughness, sp->rel_mean, sp->truth_noise);
+    }
+    /* 2 and 4 taps: their weights sum to 1, so they shade the furnace as the 1-tap lookup does */
+    for (int taps = 2; taps <= 4; taps += 2) {
+        ss_render_result rt;
+        if (!render_fitted(&env, small ? 48 : 96, small ? 64 : 256, taps, &rt)) {
+            CHECK(0);
+            continue;
+        }
+        for (int s = 0; s < rt.spheres; s++)
+            for (int q = 0; q < res.spheres; q++)
+                if (res.sphere[SS_LOOKUP_FITTED][q].material == SS_RENDER_METAL &&
+                    res.sphere[SS_LOOKUP_FITTED][q].roughness == rt.sphere[0][s].roughness)
+                    CHECK_MSG(fabs(rt.sphere[0][s].rel_mean - res.sphere[SS_LOOKUP_FITTED][q].rel_mean) < 1e-5,
+                              "furnace, %d taps, r=%.2f: rel_mean %.6f", taps, rt.sphere[0][s].roughness, rt.sphere[0][s].rel_mean);
+        ss_render_result_free(&rt);
     }
     ss_render_result_free(&res);
     ss_cubemap_free(&env);
@@ -184,14 +209,20 @@ static void test_beats_peers(int small)
     CHECK(l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_KARIS][0] && l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_FILAMENT][0]);
     CHECK(l1[SS_LOOKUP_FITTED][1] < 0.8 * l1[SS_LOOKUP_KARIS][1]);
     ss_render_result_free(&res);
-    /* the 2-tap GGX lookup improves on the 1-tap one */
-    double two = 0.0;
-    if (render_fitted2(&sky, small ? 96 : 144, small ? 96 : 384, &res)) {
-        for (int s = 0; s < res.spheres; s++)
-            if (res.sphere[0][s].roughness >= 0.55)
-                two += res.sphere[0][s].rel_l1;
+    /* the 2-tap GGX lookup improves on the 1-tap one, and 4 taps on 2 */
+    double two = 0.0, four = 0.0;
+    if (render_fitted(&sky, small ? 96 : 144, small ? 96 : 384, 2, &res)) {
+        two = rough_metal_l1(&res);
         printf("sum of rel_l1 (metal r >= 0.6), fitted 2 taps: %.3f\n", two);
         CHECK(two < l1[SS_LOOKUP_FITTED][0]);
+        ss_render_result_free(&res);
+    } else {
+        CHECK(0);
+    }
+    if (render_fitted(&sky, small ? 96 : 144, small ? 96 : 384, 4, &res)) {
+        four = rough_metal_l1(&res);
+        printf("sum of rel_l1 (metal r >= 0.6), fitted 4 taps: %.3f\n", four);
+        CHECK(four < two);
         ss_render_result_free(&res);
     } else {
         CHECK(0);
@@ -199,8 +230,8 @@ static void test_beats_peers(int small)
     ss_cubemap_free(&sky);
 }
 
-/* Rows of the committed tables, refitted: the same bits (1 tap: a GGX and a Charlie row; 2 taps:
- * a GGX row). Under the sanitizers (small) a reduced training set only runs the fitter through
+/* Rows of the committed tables, refitted: the same bits (1 tap: a GGX and a Charlie row; 2 and
+ * 4 taps: a GGX row each). Under the sanitizers (small) a reduced training set only runs the fitter through
  * every path, as the full one would take minutes there. */
 static void test_regenerate(int small)
 {
@@ -221,22 +252,33 @@ static void test_regenerate(int small)
         return;
     }
     const int n = SS_LOOKUP_TABLE_SIZE;
-    const struct { int lobe, taps, row; } rows[3] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}};
-    for (int q = 0; q < 3; q++) {
+    const struct { int lobe, taps, row; } rows[4] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}, {0, 4, 20}};
+    for (int q = 0; q < 4; q++) {
         lk_cell c[SS_LOOKUP_TABLE_SIZE];
         int lobe = rows[q].lobe, taps = rows[q].taps, row = rows[q].row, same = 1;
         lk_fit_row(&tr, (ss_lookup_lobe)lobe, taps, row, c);
         for (int i = 0; i < n; i++) {
-            float want[5], got[5] = {c[i].t[0], c[i].r_lod[0], c[i].t[1], c[i].r_lod[1], c[i].w};
-            int m = taps == 1 ? 2 : 5;
+            /* got: (t_k, r_lod_k) for every tap, then the weights (2 taps: w0; 4 taps: all four) */
+            float want[12], got[12];
+            int m = taps == 1 ? 2 : taps == 2 ? 5 : 12;
+            for (int k = 0; k < taps; k++) {
+                got[2 * k] = c[i].t[k];
+                got[2 * k + 1] = c[i].r_lod[k];
+            }
+            for (int k = 0; k < (taps == 4 ? 4 : 1); k++)
+                got[2 * taps + k] = c[i].w[k];
             size_t cell = (size_t)row * n + i;
             if (taps == 1) {
                 want[0] = ss_lookup_fitted_table()[cell * 4 + 2 * lobe];
                 want[1] = ss_lookup_fitted_table()[cell * 4 + 2 * lobe + 1];
-            } else {
+            } else if (taps == 2) {
                 for (int k = 0; k < 4; k++)
                     want[k] = ss_lookup_fitted_table2()[((size_t)lobe * n * n + cell) * 4 + k];
                 want[4] = ss_lookup_fitted_table2()[((size_t)2 * n * n + cell) * 4 + lobe];
+            } else {
+                for (int b = 0; b < 3; b++)
+                    for (int k = 0; k < 4; k++)
+                        want[4 * b + k] = ss_lookup_fitted_table4()[((size_t)b * n * n + cell) * 4 + k];
             }
             if (!small && memcmp(want, got, (size_t)m * sizeof(float)) != 0) {
                 fprintf(stderr, "lobe %d taps %d row %d col %d: table %a %a, refit %a %a\n", lobe, taps, row, i,
@@ -245,7 +287,12 @@ static void test_regenerate(int small)
             }
             /* and the fit improves on karis on its training set (a continuation need not on a tiny one) */
             CHECK(small || c[i].err <= c[i].err_karis + 1e-12);
-            CHECK(isfinite(c[i].t[0]) && isfinite(c[i].t[1]) && c[i].w >= 0.0f && c[i].w <= 1.0f);
+            float wsum = 0.0f;
+            for (int k = 0; k < taps; k++) {
+                CHECK(isfinite(c[i].t[k]) && c[i].w[k] >= 0.0f && c[i].w[k] <= 1.0f);
+                wsum += c[i].w[k];
+            }
+            CHECK_MSG(fabsf(wsum - 1.0f) < 1e-5f, "%d taps row %d col %d: weights sum to %.7f", taps, row, i, (double)wsum);
         }
         CHECK_MSG(same, "%s %d-tap row %d does not regenerate bit for bit", lobe ? "charlie" : "ggx", taps, row);
     }

@@ -80,6 +80,11 @@ check "[ $? -eq 2 ] && [ ! -e '$out/bad7.png' ]"
     --lookup fitted --taps 2 > "$out/t2.log" 2>&1
 check "[ $? -eq 0 ] && grep -q '^lookup: fitted, 2 taps' '$out/t2.log' && grep -q '\"taps\": 2' '$out/t2.json'"
 check "python3 -c 'import json,sys; a=json.load(open(sys.argv[1]))[\"lookups\"][0][\"spheres\"]; b=json.load(open(sys.argv[2]))[\"spheres\"]; sys.exit(0 if a!=b and all(x[\"truth_noise\"]==y[\"truth_noise\"] for x,y in zip(a,b)) else 1)' '$out/l.json' '$out/t2.json'"
+# the 4-tap variant (GGX): another split-sum, the same truth
+"$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/t4.png" --json "$out/t4.json" --size $size --samples $samples \
+    --lookup fitted --taps 4 > "$out/t4.log" 2>&1
+check "[ $? -eq 0 ] && grep -q '^lookup: fitted, 4 taps' '$out/t4.log' && grep -q '\"taps\": 4' '$out/t4.json'"
+check "python3 -c 'import json,sys; a=json.load(open(sys.argv[1]))[\"spheres\"]; b=json.load(open(sys.argv[2]))[\"spheres\"]; sys.exit(0 if a!=b and all(x[\"truth_noise\"]==y[\"truth_noise\"] for x,y in zip(a,b)) else 1)' '$out/t2.json' '$out/t4.json'"
 
 # a white furnace (constant radiance 1, written as a flat RGBE .hdr)
 python3 - "$out/white.hdr" <<'PY'

@@ -1,9 +1,11 @@
-/* fit_lookup: fits the fitted lookup's tables (one tap, two taps) on splitsum's own training
+/* fit_lookup: fits the fitted lookup's tables (one, two and four taps) on splitsum's own training
  * environments and writes them as C source (src/lookup/lookup_table.c), bit for bit the same on every run.
  *
  *   fit_lookup -o src/lookup/lookup_table.c [--threads T]    the committed tables
  *   fit_lookup --cell ggx|charlie I J                        one cell, with its errors
- *   fit_lookup --row ggx|charlie TAPS J                      one row of the 1- or 2-tap table
+ *   fit_lookup --row ggx|charlie TAPS J                      one row of the 1-, 2- or 4-tap table (4: ggx)
+ *   fit_lookup --sheen-mix [--threads T]                     the sheen kernel experiment on a 9 x 9 grid
+ *                                                            of Charlie cells (lk_fit_sheen_mix)
  *
  * The training options are the defaults of lk_fit_options_default (src/lookup/fit_env.c);
  * changing them changes the table. */
@@ -23,6 +25,43 @@ static double now(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* The sheen kernel experiment's cells: n.v columns and r rows (r >= 0.2, the targets' range). */
+#define MIX_SIDE 9
+static const int mix_col[MIX_SIDE] = {1, 5, 9, 13, 17, 21, 25, 29, 31};
+static const int mix_row[MIX_SIDE] = {7, 10, 13, 16, 19, 22, 25, 28, 31};
+
+typedef struct mix_job {
+    const lk_training *tr;
+    lk_sheen_mix *out;
+} mix_job;
+
+static void mix_cell(void *ctx, int index)
+{
+    const mix_job *j = ctx;
+    lk_fit_sheen_mix(j->tr, lk_grid_nov(mix_col[index % MIX_SIDE]), lk_grid_r(mix_row[index / MIX_SIDE]), &j->out[index]);
+}
+
+static int sheen_mix(const lk_training *tr)
+{
+    lk_sheen_mix out[MIX_SIDE * MIX_SIDE];
+    mix_job j = {tr, out};
+    ss_parallel_for(tr->opt.executor, tr->opt.threads, MIX_SIDE * MIX_SIDE, mix_cell, &j);
+    double sum[4] = {0};
+    printf("| n.v | r | karis | 1 Charlie tap | + Lambert (a) | + GGX tap (a) |\n|---|---|---|---|---|---|\n");
+    for (int k = 0; k < MIX_SIDE * MIX_SIDE; k++) {
+        const lk_sheen_mix *m = &out[k];
+        printf("| %.3f | %.3f | %.4f | %.4f | %.4f (%.2f) | %.4f (%.2f) |\n", lk_grid_nov(mix_col[k % MIX_SIDE]),
+               lk_grid_r(mix_row[k / MIX_SIDE]), m->err_karis, m->err_one, m->err_lambert, m->a_lambert, m->err_ggx, m->a_ggx);
+        sum[0] += m->err_karis;
+        sum[1] += m->err_one;
+        sum[2] += m->err_lambert;
+        sum[3] += m->err_ggx;
+    }
+    printf("| mean | | %.4f | %.4f | %.4f | %.4f |\n", sum[0] / (MIX_SIDE * MIX_SIDE), sum[1] / (MIX_SIDE * MIX_SIDE),
+           sum[2] / (MIX_SIDE * MIX_SIDE), sum[3] / (MIX_SIDE * MIX_SIDE));
+    return 0;
+}
+
 static void write_array(FILE *fp, const char *name, const char *size, const float *data, int rows, int n)
 {
     fprintf(fp, "const float %s[%s] = {\n", name, size);
@@ -37,7 +76,7 @@ static void write_array(FILE *fp, const char *name, const char *size, const floa
 }
 
 /* Through the library's atomic writer: a failed run never leaves half a table behind. */
-static int write_tables(const char *path, const float *table, const float *table2)
+static int write_tables(const char *path, const float *table, const float *table2, const float *table4)
 {
     ss_error err;
     ss_error_clear(&err);
@@ -54,6 +93,8 @@ static int write_tables(const char *path, const float *table, const float *table
     write_array(f.fp, "ss_lookup_table_data", "SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table, n, n);
     fprintf(f.fp, "\n");
     write_array(f.fp, "ss_lookup_table2_data", "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table2, 3 * n, n);
+    fprintf(f.fp, "\n");
+    write_array(f.fp, "ss_lookup_table4_data", "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table4, 3 * n, n);
     if (ferror(f.fp)) {
         ss_atomic_abort(&f);
         fprintf(stderr, "fit_lookup: %s: write failed\n", path);
@@ -71,10 +112,12 @@ int main(int argc, char **argv)
     lk_fit_options o;
     lk_fit_options_default(&o);
     const char *out = NULL;
-    int cell = 0, row = 0, taps = 1, lobe = 0, ci = 0, cj = 0;
+    int cell = 0, row = 0, taps = 1, lobe = 0, ci = 0, cj = 0, mix = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc)
             out = argv[++i];
+        else if (strcmp(argv[i], "--sheen-mix") == 0)
+            mix = o.lambert = 1;
         else if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
             o.threads = atoi(argv[++i]);
         else if (strcmp(argv[i], "--cell") == 0 && i + 3 < argc) {
@@ -85,15 +128,16 @@ int main(int argc, char **argv)
         } else if (strcmp(argv[i], "--row") == 0 && i + 3 < argc) {
             row = 1;
             lobe = strcmp(argv[++i], "charlie") == 0;
-            taps = atoi(argv[++i]) == 2 ? 2 : 1;
+            taps = atoi(argv[++i]);
+            taps = taps == 2 || (taps == 4 && !lobe) ? taps : 1;
             cj = atoi(argv[++i]);
         } else {
-            fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J\n");
+            fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J | --sheen-mix\n");
             return 2;
         }
     }
-    if (!out && !cell && !row) {
-        fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J\n");
+    if (!out && !cell && !row && !mix) {
+        fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J | --sheen-mix\n");
         return 2;
     }
     double t0 = now();
@@ -106,6 +150,12 @@ int main(int argc, char **argv)
     }
     double t1 = now();
     fprintf(stderr, "training set: %d environments x %d orientations, %.2f s\n", o.envs, o.rotations, t1 - t0);
+    if (mix) {
+        int rc = sheen_mix(&tr);
+        fprintf(stderr, "sheen kernel experiment: %.1f s\n", now() - t1);
+        lk_training_free(&tr);
+        return rc;
+    }
     if (cell) {
         lk_cell c;
         lk_fit_cell(&tr, lobe ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, lk_grid_nov(ci), lk_grid_r(cj), &c);
@@ -119,33 +169,49 @@ int main(int argc, char **argv)
         lk_cell c[SS_LOOKUP_TABLE_SIZE];
         lk_fit_row(&tr, lobe ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, taps, cj, c);
         for (int i = 0; i < n; i++)
-            printf("n.v=%.3f t %.4f %.4f r_lod %.4f %.4f w %.3f err %.4f (karis %.4f)\n", lk_grid_nov(i), c[i].t[0], c[i].t[1],
-                   c[i].r_lod[0], c[i].r_lod[1], c[i].w, c[i].err, c[i].err_karis);
+            if (taps == 4)
+                printf("n.v=%.3f t %.4f %.4f %.4f %.4f r_lod %.4f %.4f %.4f %.4f w %.3f %.3f %.3f %.3f err %.4f (karis %.4f)\n",
+                       lk_grid_nov(i), c[i].t[0], c[i].t[1], c[i].t[2], c[i].t[3], c[i].r_lod[0], c[i].r_lod[1], c[i].r_lod[2],
+                       c[i].r_lod[3], c[i].w[0], c[i].w[1], c[i].w[2], c[i].w[3], c[i].err, c[i].err_karis);
+            else
+                printf("n.v=%.3f t %.4f %.4f r_lod %.4f %.4f w %.3f err %.4f (karis %.4f)\n", lk_grid_nov(i), c[i].t[0],
+                       c[i].t[1], c[i].r_lod[0], c[i].r_lod[1], c[i].w[0], c[i].err, c[i].err_karis);
         fprintf(stderr, "row: %.2f s\n", now() - t1);
         lk_training_free(&tr);
         return 0;
     }
     float *table = calloc((size_t)n * n * 4, sizeof *table), *table2 = calloc((size_t)3 * n * n * 4, sizeof *table2);
-    lk_cell *cells = calloc((size_t)4 * n * n, sizeof *cells);
-    if (!table || !table2 || !cells) {
+    float *table4 = calloc((size_t)3 * n * n * 4, sizeof *table4);
+    lk_cell *cells = calloc((size_t)5 * n * n, sizeof *cells);
+    if (!table || !table2 || !table4 || !cells) {
         fprintf(stderr, "fit_lookup: out of memory\n");
         return 1;
     }
-    lk_fit_table(&tr, table, table2, cells);
+    lk_fit_table(&tr, table, table2, table4, cells);
     double t2 = now();
-    for (int set = 0; set < 4; set++) {
-        double e = 0.0, ek = 0.0;
+    /* the training-set error of every table, over the whole grid and over r >= 0.2 (the targets' range) */
+    static const char *const set_name[5] = {"ggx, 1 tap", "ggx, 2 taps", "charlie, 1 tap", "charlie, 2 taps", "ggx, 4 taps"};
+    for (int set = 0; set < 5; set++) {
+        double e = 0.0, ek = 0.0, er = 0.0, ekr = 0.0;
+        int nr = 0;
         for (int k = 0; k < n * n; k++) {
-            e += cells[set * n * n + k].err;
-            ek += cells[set * n * n + k].err_karis;
+            const lk_cell *c = &cells[set * n * n + k];
+            e += c->err;
+            ek += c->err_karis;
+            if (lk_grid_r(k / n) >= 0.2) {
+                er += c->err;
+                ekr += c->err_karis;
+                nr++;
+            }
         }
-        fprintf(stderr, "%s, %d tap%s: mean relative L1 error %.5f (karis %.5f)\n", set / 2 ? "charlie" : "ggx",
-                set % 2 + 1, set % 2 ? "s" : "", e / (n * n), ek / (n * n));
+        fprintf(stderr, "%s: mean relative L1 error %.5f (karis %.5f); r >= 0.2: %.5f (karis %.5f)\n", set_name[set],
+                e / (n * n), ek / (n * n), er / nr, ekr / nr);
     }
     fprintf(stderr, "fit: %.1f s\n", t2 - t1);
-    int ok = write_tables(out, table, table2);
+    int ok = write_tables(out, table, table2, table4);
     free(table);
     free(table2);
+    free(table4);
     free(cells);
     lk_training_free(&tr);
     return ok ? 0 : 1;

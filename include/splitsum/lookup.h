@@ -24,6 +24,8 @@
  *   fitted, 2 taps: two fetches in the plane of incidence, (t0, r_lod0) weighing w and
  *              (t1, r_lod1) weighing 1 - w, fitted together: a stretched, clipped lobe is not
  *              one zonal lobe (Cocco, Zanni & Chermain 2024 sample along its major axis).
+ *   fitted, 4 taps (GGX only): four such fetches (t_k, r_lod_k) weighing w_k, sum w_k = 1, fitted
+ *              together starting from the 2-tap optimum; the sheen reads its 2-tap table.
  * For Charlie sheen the peers' lookups read the Charlie cube at R (the Khronos sample viewer);
  * only the fitted lookup has its own sheen table.
  *
@@ -34,6 +36,8 @@
  * The 2-tap table: N x 3N texels, three N x N blocks stacked in rows: block 0 the GGX taps
  * (t0, r_lod0, t1, r_lod1), block 1 the Charlie taps, block 2 the weights (w_ggx, w_charlie, 0, 0);
  * within block b sample at v = (b N + 0.5 + r (N - 1)) / (3 N), which never reads another block.
+ * The 4-tap table (GGX): N x 3N texels, the same three-block layout: block 0 (t0, r_lod0, t1,
+ * r_lod1), block 1 (t2, r_lod2, t3, r_lod3), block 2 the weights (w0, w1, w2, w3).
  */
 #ifndef SPLITSUM_LOOKUP_H
 #define SPLITSUM_LOOKUP_H
@@ -68,33 +72,39 @@ typedef struct ss_lookup_tap {
     float weight;
 } ss_lookup_tap;
 
-#define SS_LOOKUP_MAX_TAPS 2
+#define SS_LOOKUP_MAX_TAPS 4
 
-/* The fetch of lookup `kind` for lobe `lobe` at (n, v, r); `taps` (1 or 2) picks the fitted
- * lookup's variant, the peers' lookups have one. Returns the number of taps written to `tap`
- * (at most SS_LOOKUP_MAX_TAPS; their weights sum to 1). */
+/* The fetch of lookup `kind` for lobe `lobe` at (n, v, r); `taps` (1, 2 or 4) picks the fitted
+ * lookup's variant (4 taps for GGX; Charlie then reads its 2 taps), the peers' lookups have one.
+ * Returns the number of taps written to `tap` (at most SS_LOOKUP_MAX_TAPS; their weights sum to
+ * 1). */
 int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
                    ss_lookup_tap *tap);
 
 /* The committed fitted tables (layouts above): 1 tap, SS_LOOKUP_TABLE_SIZE^2 * 4 floats;
- * 2 taps, 3 SS_LOOKUP_TABLE_SIZE^2 * 4 floats. */
+ * 2 and 4 taps, 3 SS_LOOKUP_TABLE_SIZE^2 * 4 floats each. */
 const float *ss_lookup_fitted_table(void);
 const float *ss_lookup_fitted_table2(void);
+const float *ss_lookup_fitted_table4(void);
 
-/* Bilinear fetch of the 1-tap table, or of block `block` of the 2-tap table, at (n.v, r)
+/* Bilinear fetch of the 1-tap table, or of block `block` of the 2- or 4-tap table, at (n.v, r)
  * clamped to [0, 1]: out = 4 channels. */
 void ss_lookup_fitted_sample(float nov, float r, float out[4]);
 void ss_lookup_fitted_sample2(int block, float nov, float r, float out[4]);
+void ss_lookup_fitted_sample4(int block, float nov, float r, float out[4]);
 
-/* The fitted table of 1 or 2 taps as a 4-channel image (row 0 = r = 0), for KTX2 / EXR output. */
+/* 1 when the fitted lookup has a `taps`-tap variant (1, 2, 4). */
+int ss_lookup_taps_valid(int taps);
+
+/* The fitted table of 1, 2 or 4 taps as a 4-channel image (row 0 = r = 0), for KTX2 / EXR output. */
 ss_status ss_lookup_table_image(int taps, ss_image *out, ss_error *err);
 
-/* A table's description (1 or 2 taps), stored as KTX2 key "splitsum.lookup" and in a bake's
+/* A table's description (1, 2 or 4 taps), stored as KTX2 key "splitsum.lookup" and in a bake's
  * manifest: axes, channels and how a shader uses them. Returns the length, -1 if it does not fit. */
 int ss_lookup_json(int taps, char *buf, size_t n);
 
-/* Both tables as a C header: `static const float NAME[32 * 32 * 4]` and NAME_2tap[3 * 32 * 32 * 4],
- * with the layouts in a comment. */
+/* The three tables as a C header: `static const float NAME[32 * 32 * 4]`, NAME_2tap[3 * 32 * 32 * 4]
+ * and NAME_4tap[3 * 32 * 32 * 4], with the layouts in a comment. */
 ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *err);
 
 const char *ss_lookup_name(ss_lookup kind);

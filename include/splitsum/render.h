@@ -91,7 +91,7 @@ typedef struct ss_render_options {
     int dominant_direction; /* 1 with lookups == 0: the filament lookup (the flag's older form) */
     int sheen_at_normal;    /* the peers' sheen fetch: 0 at R (Khronos sample viewer, default); 1 at n */
     ss_render_diffuse diffuse; /* dielectric diffuse: SH (default) or the Lambert cube */
-    int taps;               /* the fitted lookup's variant: 1 (default, 0 means 1) or 2 taps */
+    int taps;               /* the fitted lookup's variant: 1 (default, 0 means 1), 2 or 4 taps */
     uint32_t seed;
     int threads;         /* <= 0: all CPUs */
     const ss_executor *executor;

@@ -8,7 +8,11 @@
  * minimise sum_e,Q |LD_e(d, r_lod) - T / FGD| / mean_e: the shaded error relative to each
  * environment's mean radiance, in L1 as the project's rel_l1 measures it. There is no free
  * scale: with LD normalised, a constant environment is reproduced whatever d and r_lod are, so
- * the white furnace stays exact. Two taps blend two such fetches with weights w and 1 - w.
+ * the white furnace stays exact. Two taps blend two such fetches with weights w and 1 - w; four
+ * taps blend four with weights w0, w1, w2 and 1 - w0 - w1 - w2, all of them along the plane of
+ * incidence: a stretched, clipped lobe sampled along its major axis (Cocco, Zanni & Chermain
+ * 2024; a runtime filtered importance sampling with fitted rather than derived taps, Krivanek &
+ * Colbert 2008). The weights sum to 1, so four taps keep the furnace exact as well.
  *
  * T is a deterministic quadrature: the smooth part by the lobe's own sampling strategies on a
  * stratified points x points grid (balance heuristic when there are two: Veach 1997), each cap
@@ -44,6 +48,10 @@ typedef struct sample {
     double y, weight; /* T / FGD and 1 / mean_e */
     float n[3], tr[3]; /* world normal and the unit tangent towards R */
     const ss_cubemap *ld;
+    /* for the sheen kernel experiment (lk_fit_sheen_mix): the Lambert cube at n (E / pi, 1 for
+     * a constant environment) and the GGX chain */
+    float lambert;
+    const ss_cubemap *ggx;
 } sample;
 
 static void lobe_material(ss_lookup_lobe lobe, double r, ss_charlie_visibility vis, rd_material *m)
@@ -112,23 +120,49 @@ static double cap_integral(const rd_material *m, const double v[3], const double
     return sum * 2.0 * M_PI * (1.0 - cos_radius) / n;
 }
 
-/* A fetch set: tap k at angle phi[k] from n (towards R) reading roughness r[k], with weights
- * w and 1 - w for two taps. Parameter vectors: (phi0, r0) or (phi0, r0, phi1, r1, w). */
-#define LK_DIMS(taps) ((taps) == 1 ? 2 : 5)
+/* A fetch set: tap k at angle phi[k] from n (towards R) reading roughness r[k]; the last tap
+ * weighs 1 minus the others. Parameter vectors: (phi0, r0), (phi0, r0, phi1, r1, w0) or
+ * (phi0, r0, .. phi3, r3, w0, w1, w2): angles at the even indices below 2 taps. */
+#define LK_DIMS(taps) (3 * (taps)-1)
+#define LK_MAX_DIMS LK_DIMS(SS_LOOKUP_MAX_TAPS)
+
+static int is_angle(int taps, int k)
+{
+    return k < 2 * taps && k % 2 == 0;
+}
+
+/* The taps' weights of parameter vector p, the last one 1 minus the others (in float, as the
+ * table stores them); 0 when they do not make a convex combination. */
+static int tap_weights(int taps, const double *p, float *w)
+{
+    w[0] = 1.0f;
+    if (taps == 1)
+        return 1;
+    float last = 1.0f;
+    for (int k = 0; k + 1 < taps; k++) {
+        w[k] = (float)p[2 * taps + k];
+        last -= w[k];
+    }
+    if (last < 0.0f) { /* float rounding of weights that sum to 1 may leave a hair below 0 */
+        if (last < -1e-6f)
+            return 0;
+        last = 0.0f;
+    }
+    w[taps - 1] = last;
+    return 1;
+}
 
 /* Weighted absolute error of a fetch set. */
 static double objective(const sample *s, int count, int taps, const double *p)
 {
-    float c[2], sn[2], lod01[2], w[2] = {1.0f, 0.0f};
+    float c[SS_LOOKUP_MAX_TAPS], sn[SS_LOOKUP_MAX_TAPS], lod01[SS_LOOKUP_MAX_TAPS], w[SS_LOOKUP_MAX_TAPS];
     for (int k = 0; k < taps; k++) {
         c[k] = (float)cos(p[2 * k]);
         sn[k] = (float)sin(p[2 * k]);
         lod01[k] = (float)p[2 * k + 1];
     }
-    if (taps == 2) {
-        w[0] = (float)p[4];
-        w[1] = 1.0f - w[0];
-    }
+    if (!tap_weights(taps, p, w))
+        return HUGE_VAL; /* outside the simplex: the search steps back */
     double sum = 0.0;
     for (int i = 0; i < count; i++) {
         float v = 0.0f, top = (float)(s[i].ld->levels - 1);
@@ -167,17 +201,49 @@ static double clampd(double x, double lo, double hi)
 typedef struct search {
     const sample *s;
     int count, taps, dims;
-    double theta, lo[5], hi[5], p0[5], prox;
+    int mix; /* 0: the lookup's taps; LK_MIX_LAMBERT or LK_MIX_GGX: lk_fit_sheen_mix's kernels */
+    double theta, lo[LK_MAX_DIMS], hi[LK_MAX_DIMS], p0[LK_MAX_DIMS], prox;
 } search;
+
+/* A Charlie tap (phi0, r0) weighing a blended with a second kernel weighing 1 - a: the Lambert
+ * cube at n (p = phi0, r0, a) or a GGX LD tap (p = phi0, r0, phi1, r1, a). Both kernels are
+ * normalised, so the blend keeps the furnace exact. */
+#define LK_MIX_LAMBERT 1
+#define LK_MIX_GGX 2
+static double objective_mix(const search *z, const double *p)
+{
+    float c0 = (float)cos(p[0]), s0 = (float)sin(p[0]), l0 = (float)p[1];
+    float c1 = (float)cos(p[2]), s1 = (float)sin(p[2]), l1 = (float)p[3];
+    float a = (float)p[z->mix == LK_MIX_LAMBERT ? 2 : 4];
+    double sum = 0.0;
+    for (int i = 0; i < z->count; i++) {
+        const sample *s = &z->s[i];
+        float d[3], ld[4], other;
+        for (int c = 0; c < 3; c++)
+            d[c] = c0 * s->n[c] + s0 * s->tr[c];
+        ss_cubemap_sample_trilinear(s->ld, l0 * (float)(s->ld->levels - 1), d, ld);
+        if (z->mix == LK_MIX_LAMBERT) {
+            other = s->lambert;
+        } else {
+            float g[4];
+            for (int c = 0; c < 3; c++)
+                d[c] = c1 * s->n[c] + s1 * s->tr[c];
+            ss_cubemap_sample_trilinear(s->ggx, l1 * (float)(s->ggx->levels - 1), d, g);
+            other = g[0];
+        }
+        sum += s->weight * fabs(a * ld[0] + (1.0f - a) * other - s->y);
+    }
+    return sum;
+}
 
 static double cost(const search *z, const double *p)
 {
-    double j = objective(z->s, z->count, z->taps, p);
+    double j = z->mix ? objective_mix(z, p) : objective(z->s, z->count, z->taps, p);
     if (z->prox > 0.0) {
         double d2 = 0.0;
         for (int k = 0; k < z->dims; k++) {
             double d = p[k] - z->p0[k];
-            if (k == 0 || k == 2)
+            if (is_angle(z->taps, k))
                 d /= fmax(z->theta, 1e-6);
             d2 += d * d;
         }
@@ -199,7 +265,7 @@ static double compass(const search *z, double *p, double *h)
             break;
         for (int k = 0; k < 2 * z->dims && !moved; k++) {
             int dim = k / 2;
-            double q[5];
+            double q[LK_MAX_DIMS];
             for (int m = 0; m < z->dims; m++)
                 q[m] = p[m];
             q[dim] = clampd(p[dim] + (k & 1 ? -h[dim] : h[dim]), z->lo[dim], z->hi[dim]);
@@ -272,6 +338,12 @@ static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, 
             sp->y = fgd > 0.0 ? t / fgd : 0.0;
             sp->weight = 1.0 / env->mean;
             sp->ld = lobe == SS_LOOKUP_CHARLIE ? &env->charlie : &env->ggx;
+            sp->ggx = &env->ggx;
+            if (env->lambert.data) {
+                float irr[4];
+                ss_cubemap_sample_bilinear(&env->lambert, 0, sp->n, irr);
+                sp->lambert = irr[0];
+            }
             wsum += sp->weight;
         }
     }
@@ -302,20 +374,45 @@ static void search_init(const problem *pb, int taps, search *z)
         z->lo[2 * k + 1] = 0.0;
         z->hi[2 * k + 1] = 1.0;
     }
-    z->lo[4] = 0.0;
-    z->hi[4] = 1.0;
+    for (int k = 2 * taps; k < z->dims; k++) {
+        z->lo[k] = 0.0;
+        z->hi[k] = 1.0;
+    }
+}
+
+/* The coarse-to-fine steps of a search from scratch (start = 0) or from a neighbour (1). */
+static void initial_steps(const problem *pb, const search *z, int start, double *h)
+{
+    for (int k = 0; k < z->dims; k++)
+        h[k] = is_angle(z->taps, k) ? (pb->hi - pb->lo) / (start ? 32.0 : 8.0) : start ? 0.025 : 0.1;
+}
+
+/* Four taps from two: each tap of the 2-tap optimum two = (phi0, r0, phi1, r1, w) split into
+ * two equal halves spread by +-spread along the plane of incidence. At spread 0 the 4-tap search
+ * starts at exactly the 2-tap error, but there the pair is a saddle a coordinate search rarely
+ * leaves (moving one half moves the pair's centroid too), so solve() also tries spread pairs. */
+static void split_two_to_four(const double *two, double spread, double *q)
+{
+    for (int k = 0; k < 2; k++) {
+        q[4 * k] = two[2 * k] - spread;
+        q[4 * k + 2] = two[2 * k] + spread;
+        q[4 * k + 1] = q[4 * k + 3] = two[2 * k + 1];
+    }
+    q[8] = q[9] = 0.5 * two[4];
+    q[10] = 0.5 * (1.0 - two[4]);
 }
 
 /* Solves one cell. p (parameters, angles as phi / theta on the way in and out) is the start
- * when `start`; otherwise one tap starts from the best of a coarse grid, and two taps from the
- * one-tap optimum split into a sharper and a blurrier fetch. */
+ * when `start`; otherwise one tap starts from the best of a coarse grid, two taps from the
+ * one-tap optimum split into a sharper and a blurrier fetch, and four taps from the two-tap
+ * optimum (split_two_to_four). */
 static void solve(const problem *pb, int taps, int start, double *p, lk_cell *out)
 {
     search z;
     search_init(pb, taps, &z);
-    double q[5], h[5];
+    double q[LK_MAX_DIMS], h[LK_MAX_DIMS];
     for (int k = 0; k < z.dims; k++)
-        q[k] = k == 0 || k == 2 ? p[k] * pb->theta : p[k];
+        q[k] = is_angle(taps, k) ? p[k] * pb->theta : p[k];
     if (!start) {
         double bj = INFINITY, g[2];
         search z1;
@@ -331,7 +428,7 @@ static void solve(const problem *pb, int taps, int start, double *p, lk_cell *ou
                     q[1] = g[1];
                 }
             }
-        if (taps == 2) {
+        if (taps >= 2) {
             double h1[2] = {(pb->hi - pb->lo) / 8.0, 0.1};
             compass(&z1, q, h1);
             q[2] = q[0];
@@ -339,10 +436,32 @@ static void solve(const problem *pb, int taps, int start, double *p, lk_cell *ou
             q[1] = clampd(q[1] - 0.1, 0.0, 1.0);
             q[4] = 0.5;
         }
+        if (taps == 4) { /* the 2-tap cell's own search, then its split */
+            search z2;
+            double h2[5];
+            search_init(pb, 2, &z2);
+            initial_steps(pb, &z2, 0, h2);
+            for (int k = 0; k < z2.dims; k++)
+                q[k] = clampd(q[k], z2.lo[k], z2.hi[k]);
+            compass(&z2, q, h2);
+            double two[5], best = INFINITY, qs[LK_MAX_DIMS];
+            memcpy(two, q, sizeof two);
+            for (int s = 0; s < 3; s++) { /* spreads 0, 1/16 and 1/8 of the angle range */
+                split_two_to_four(two, (pb->hi - pb->lo) * (s == 0 ? 0.0 : s == 1 ? 0.0625 : 0.125), qs);
+                for (int k = 0; k < z.dims; k++)
+                    qs[k] = clampd(qs[k], z.lo[k], z.hi[k]);
+                initial_steps(pb, &z, 0, h);
+                double j = compass(&z, qs, h);
+                if (j < best) {
+                    best = j;
+                    memcpy(q, qs, sizeof qs);
+                }
+            }
+        }
     }
+    initial_steps(pb, &z, start, h);
     for (int k = 0; k < z.dims; k++) {
         q[k] = clampd(q[k], z.lo[k], z.hi[k]);
-        h[k] = k == 0 || k == 2 ? (pb->hi - pb->lo) / (start ? 32.0 : 8.0) : start ? 0.025 : 0.1;
         z.p0[k] = q[k];
     }
     if (start)
@@ -352,32 +471,43 @@ static void solve(const problem *pb, int taps, int start, double *p, lk_cell *ou
     out->taps = taps;
     out->err_karis = objective(pb->s, pb->count, 1, karis) / pb->wsum;
     out->err = objective(pb->s, pb->count, taps, q) / pb->wsum;
-    out->w = taps == 2 ? (float)q[4] : 1.0f;
+    tap_weights(taps, q, out->w);
     for (int k = 0; k < taps; k++) {
         out->t[k] = lerp_factor(q[2 * k], pb->theta);
         out->r_lod[k] = (float)q[2 * k + 1];
     }
-    if (taps == 1) {
-        out->t[1] = out->t[0];
-        out->r_lod[1] = out->r_lod[0];
+    for (int k = taps; k < SS_LOOKUP_MAX_TAPS; k++) {
+        out->t[k] = out->t[0];
+        out->r_lod[k] = out->r_lod[0];
+        out->w[k] = 0.0f;
     }
     for (int k = 0; k < z.dims; k++)
-        p[k] = k == 0 || k == 2 ? (pb->theta > 1e-6 ? q[k] / pb->theta : 1.0) : q[k];
+        p[k] = is_angle(taps, k) ? (pb->theta > 1e-6 ? q[k] / pb->theta : 1.0) : q[k];
 }
 
 static void cell_default(double r, int taps, lk_cell *c)
 {
     memset(c, 0, sizeof *c);
     c->taps = taps;
-    c->t[0] = c->t[1] = 1.0f;
-    c->r_lod[0] = c->r_lod[1] = (float)r;
-    c->w = taps == 2 ? 0.5f : 1.0f;
+    for (int k = 0; k < SS_LOOKUP_MAX_TAPS; k++) {
+        c->t[k] = 1.0f;
+        c->r_lod[k] = (float)r;
+        c->w[k] = k < taps ? 1.0f / (float)taps : 0.0f;
+    }
+}
+
+/* The start vector of a row's first cell (unused: it starts from scratch), sized for any taps. */
+static void row_start(double r, int taps, double *p)
+{
+    for (int k = 0; k < LK_DIMS(taps); k++)
+        p[k] = is_angle(taps, k) ? 1.0 : k < 2 * taps ? r : 1.0 / taps;
 }
 
 void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, lk_cell *out)
 {
     problem pb;
-    double p[5] = {1.0, r, 1.0, r, 0.5};
+    double p[LK_MAX_DIMS];
+    row_start(r, 1, p);
     cell_default(r, 1, out);
     if (!problem_init(tr, lobe, nov, r, &pb))
         return;
@@ -385,10 +515,66 @@ void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double 
     free(pb.s);
 }
 
+void lk_fit_sheen_mix(const lk_training *tr, double nov, double r, lk_sheen_mix *out)
+{
+    memset(out, 0, sizeof *out);
+    problem pb;
+    double p[LK_MAX_DIMS];
+    row_start(r, 1, p);
+    lk_cell one;
+    if (!problem_init(tr, SS_LOOKUP_CHARLIE, nov, r, &pb))
+        return;
+    solve(&pb, 1, 0, p, &one); /* the 1-tap optimum: p = (phi / theta, r_lod) */
+    out->err_one = one.err;
+    out->err_karis = one.err_karis;
+    double phi = p[0] * pb.theta;
+    for (int mix = LK_MIX_LAMBERT; mix <= LK_MIX_GGX; mix++) {
+        search z;
+        search_init(&pb, mix == LK_MIX_LAMBERT ? 1 : 2, &z);
+        z.mix = mix;
+        if (mix == LK_MIX_LAMBERT) {
+            z.dims = 3;
+            z.lo[2] = 0.0;
+            z.hi[2] = 1.0;
+        }
+        /* starts: the 1-tap optimum alone (a = 1: exactly its error, so the blend can only gain)
+         * and half of it blended with the second kernel (GGX: read at R, level r) */
+        double best = INFINITY, q[LK_MAX_DIMS], h[LK_MAX_DIMS], keep[LK_MAX_DIMS] = {0};
+        for (int st = 0; st < 2; st++) {
+            q[0] = phi;
+            q[1] = p[1];
+            if (mix == LK_MIX_LAMBERT) {
+                q[2] = st ? 0.5 : 1.0;
+            } else {
+                q[2] = st ? pb.theta : phi;
+                q[3] = st ? r : p[1];
+                q[4] = st ? 0.5 : 1.0;
+            }
+            for (int k = 0; k < z.dims; k++)
+                q[k] = clampd(q[k], z.lo[k], z.hi[k]);
+            initial_steps(&pb, &z, 0, h);
+            double j = compass(&z, q, h);
+            if (j < best) {
+                best = j;
+                memcpy(keep, q, sizeof keep);
+            }
+        }
+        if (mix == LK_MIX_LAMBERT) {
+            out->err_lambert = best / pb.wsum;
+            out->a_lambert = keep[2];
+        } else {
+            out->err_ggx = best / pb.wsum;
+            out->a_ggx = keep[4];
+        }
+    }
+    free(pb.s);
+}
+
 void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, lk_cell *cells)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
-    double r = lk_grid_r(row), p[5] = {1.0, r, 1.0, r, 0.5};
+    double r = lk_grid_r(row), p[LK_MAX_DIMS];
+    row_start(r, taps, p);
     for (int i = n - 1; i >= 0; i--) {
         lk_cell *c = &cells[i];
         cell_default(r, taps, c);
@@ -402,16 +588,22 @@ void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, l
 
 typedef struct table_job {
     const lk_training *tr;
-    float *table, *table2;
+    float *table, *table2, *table4;
     lk_cell *cells;
 } table_job;
 
-/* Job index: lobe, taps, row; the rough rows, which cost the most, first. */
+/* Job index: the GGX 4-tap rows, then lobe, taps (1, 2), row; within each the rough rows, which
+ * cost the most, first. */
 static void table_row(void *ctx, int index)
 {
     const table_job *j = ctx;
     const int n = SS_LOOKUP_TABLE_SIZE;
-    int lobe = index / (2 * n), taps = 1 + (index / n) % 2, row = n - 1 - index % n;
+    int lobe = 0, taps = 4, row = n - 1 - index % n;
+    if (index >= n) {
+        index -= n;
+        lobe = index / (2 * n);
+        taps = 1 + (index / n) % 2;
+    }
     lk_cell c[SS_LOOKUP_TABLE_SIZE];
     lk_fit_row(j->tr, (ss_lookup_lobe)lobe, taps, row, c);
     for (int i = 0; i < n; i++) {
@@ -419,24 +611,31 @@ static void table_row(void *ctx, int index)
         if (taps == 1) {
             j->table[cell * 4 + 2 * lobe] = c[i].t[0];
             j->table[cell * 4 + 2 * lobe + 1] = c[i].r_lod[0];
-        } else {
+        } else if (taps == 2) {
             float *q = j->table2 + ((size_t)lobe * n * n + cell) * 4;
             q[0] = c[i].t[0];
             q[1] = c[i].r_lod[0];
             q[2] = c[i].t[1];
             q[3] = c[i].r_lod[1];
-            j->table2[((size_t)2 * n * n + cell) * 4 + lobe] = c[i].w;
+            j->table2[((size_t)2 * n * n + cell) * 4 + lobe] = c[i].w[0];
+        } else {
+            for (int k = 0; k < 4; k++) {
+                float *q = j->table4 + ((size_t)(k / 2) * n * n + cell) * 4 + 2 * (k % 2);
+                q[0] = c[i].t[k];
+                q[1] = c[i].r_lod[k];
+                j->table4[((size_t)2 * n * n + cell) * 4 + k] = c[i].w[k];
+            }
         }
         if (j->cells)
-            j->cells[((size_t)lobe * 2 + (taps - 1)) * n * n + cell] = c[i];
+            j->cells[((size_t)(taps == 4 ? 4 : lobe * 2 + (taps - 1))) * n * n + cell] = c[i];
     }
 }
 
-void lk_fit_table(const lk_training *tr, float *table, float *table2, lk_cell *cells)
+void lk_fit_table(const lk_training *tr, float *table, float *table2, float *table4, lk_cell *cells)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
-    table_job j = {tr, table, table2, cells};
+    table_job j = {tr, table, table2, table4, cells};
     for (int k = 0; k < n * n; k++) /* the weights block's unused channels */
         table2[((size_t)2 * n * n + k) * 4 + 2] = table2[((size_t)2 * n * n + k) * 4 + 3] = 0.0f;
-    ss_parallel_for(tr->opt.executor, tr->opt.threads, 4 * n, table_row, &j);
+    ss_parallel_for(tr->opt.executor, tr->opt.threads, 5 * n, table_row, &j);
 }

@@ -32,7 +32,7 @@ typedef struct lk_env {
     lk_cap cap[LK_MAX_CAPS];
     int caps;
     double mean; /* mean radiance over the sphere (of the rasterised cube) */
-    ss_cubemap ggx, charlie;
+    ss_cubemap ggx, charlie, lambert; /* lambert: only with lk_fit_options.lambert, face charlie_size */
 } lk_env;
 
 typedef struct lk_fit_options {
@@ -41,6 +41,7 @@ typedef struct lk_fit_options {
     int ggx_size;      /* face width of the GGX LD chains (default 256, the size the docs' tables bake) */
     int charlie_size;  /* face width of the Charlie LD chains (default 32, as bake makes them) */
     int points;        /* quadrature points per strategy along a side: points^2 (default 24) */
+    int lambert;       /* also build each environment's Lambert cube (lk_fit_sheen_mix; default 0) */
     ss_charlie_visibility vis;
     int threads;
     const ss_executor *executor;
@@ -70,26 +71,35 @@ void lk_cap_point(const lk_cap_points *p, long i, double d[3]);
 /* The smooth part of an environment's radiance (caps excluded) in unit direction d. */
 double lk_env_smooth(const lk_env *e, const double d[3]);
 
-/* Result of one table cell: the fetch (tap k: t[k] of mix(n, R, t) and the roughness r_lod[k]
- * whose level to read; tap 0 weighs w, tap 1 weighs 1 - w) and the weighted mean absolute error
- * relative to the environments' means, of this fetch and of the karis fetch. */
+/* Result of one table cell: the fetch (tap k < taps: t[k] of mix(n, R, t), the roughness
+ * r_lod[k] whose level to read and its weight w[k]; the weights sum to 1) and the weighted mean
+ * absolute error relative to the environments' means, of this fetch and of the karis fetch. */
 typedef struct lk_cell {
     int taps;
-    float t[2], r_lod[2], w;
+    float t[SS_LOOKUP_MAX_TAPS], r_lod[SS_LOOKUP_MAX_TAPS], w[SS_LOOKUP_MAX_TAPS];
     double err, err_karis;
 } lk_cell;
 
 /* Fits one cell alone (one tap): lobe at (n.v, r), from a coarse grid over the whole range. */
 void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, lk_cell *out);
 
-/* Fits row `row` (r = lk_grid_r(row)) of the 1- or 2-tap table into cells[SS_LOOKUP_TABLE_SIZE],
+/* Fits row `row` (r = lk_grid_r(row)) of the 1-, 2- or 4-tap table (4: GGX only) into cells[SS_LOOKUP_TABLE_SIZE],
  * as lk_fit_table does: from n.v = 1 down, each cell starting at its neighbour's solution. */
 void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, lk_cell *cells);
 
-/* Fits both tables (layouts of splitsum/lookup.h) into `table` (N^2 * 4 floats) and `table2`
- * (3 N^2 * 4); `cells` (may be NULL) gets 4 N^2 results: GGX 1 tap, GGX 2 taps, Charlie 1 tap,
- * Charlie 2 taps. Bit-identical for any thread count. */
-void lk_fit_table(const lk_training *tr, float *table, float *table2, lk_cell *cells);
+/* Fits the three tables (layouts of splitsum/lookup.h) into `table` (N^2 * 4 floats), `table2`
+ * and `table4` (3 N^2 * 4 each); `cells` (may be NULL) gets 5 N^2 results: GGX 1 tap, GGX 2 taps,
+ * Charlie 1 tap, Charlie 2 taps, GGX 4 taps. Bit-identical for any thread count. */
+void lk_fit_table(const lk_training *tr, float *table, float *table2, float *table4, lk_cell *cells);
+
+/* The sheen kernel experiment (docs/render.md): at one Charlie cell, the training-set error of
+ * the 1-tap Charlie fetch against a fitted blend a Charlie(fetch) + (1 - a) K of it with a second
+ * prefiltered kernel K of the bake set: the Lambert cube at n, or a GGX LD fetch of its own
+ * direction and level. Needs a training set built with opt.lambert. */
+typedef struct lk_sheen_mix {
+    double err_karis, err_one, err_lambert, err_ggx, a_lambert, a_ggx;
+} lk_sheen_mix;
+void lk_fit_sheen_mix(const lk_training *tr, double nov, double r, lk_sheen_mix *out);
 
 /* The table grid: n.v and r of texel index i (the n.v = 0 column is fitted at a small n.v). */
 double lk_grid_nov(int i);

@@ -216,6 +216,10 @@ static ss_status env_build(const lk_fit_options *o, int index, lk_env *e, ss_fas
         po.threads = o->threads;
         po.executor = o->executor;
         st = ss_prefilter(&small, &po, &e->charlie, err);
+        if (st == SS_OK && o->lambert) { /* as bake makes it, from the same small cube */
+            po.lobe = SS_LOBE_LAMBERT;
+            st = ss_prefilter(&small, &po, &e->lambert, err);
+        }
     }
     ss_cubemap_free(&small);
     ss_cubemap_free(&raster);
@@ -273,6 +277,7 @@ void lk_training_free(lk_training *tr)
         for (int k = 0; k < tr->opt.envs; k++) {
             ss_cubemap_free(&tr->env[k].ggx);
             ss_cubemap_free(&tr->env[k].charlie);
+            ss_cubemap_free(&tr->env[k].lambert);
         }
     free(tr->env);
     free(tr->rot);

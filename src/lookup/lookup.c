@@ -20,6 +20,11 @@ int ss_parse_lookup(const char *s)
     return -1;
 }
 
+int ss_lookup_taps_valid(int taps)
+{
+    return taps == 1 || taps == 2 || taps == 4;
+}
+
 const float *ss_lookup_fitted_table(void)
 {
     return ss_lookup_table_data;
@@ -28,6 +33,11 @@ const float *ss_lookup_fitted_table(void)
 const float *ss_lookup_fitted_table2(void)
 {
     return ss_lookup_table2_data;
+}
+
+const float *ss_lookup_fitted_table4(void)
+{
+    return ss_lookup_table4_data;
 }
 
 /* Bilinear, clamped fetch of an N x N block of 4-channel texels with "endpoints" axes. */
@@ -59,6 +69,12 @@ void ss_lookup_fitted_sample2(int block, float nov, float r, float out[4])
 {
     const size_t n = SS_LOOKUP_TABLE_SIZE;
     block_sample(ss_lookup_table2_data + (size_t)(block < 0 ? 0 : block > 2 ? 2 : block) * n * n * 4, nov, r, out);
+}
+
+void ss_lookup_fitted_sample4(int block, float nov, float r, float out[4])
+{
+    const size_t n = SS_LOOKUP_TABLE_SIZE;
+    block_sample(ss_lookup_table4_data + (size_t)(block < 0 ? 0 : block > 2 ? 2 : block) * n * n * 4, nov, r, out);
 }
 
 /* normalize((1 - t) a + t b) */
@@ -107,7 +123,23 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[
     }
     case SS_LOOKUP_FITTED: {
         float t[4];
-        if (taps == 2) {
+        if (taps == 4 && lobe == SS_LOOKUP_GGX) {
+            /* blocks 0 and 1: taps (0, 1) and (2, 3); block 2: the four weights, which sum to 1
+             * in every texel and so in every bilinear blend of texels */
+            float w[4];
+            ss_lookup_fitted_sample4(2, nv, r, w);
+            for (int b = 0; b < 2; b++) {
+                ss_lookup_fitted_sample4(b, nv, r, t);
+                for (int h = 0; h < 2; h++) {
+                    int k = 2 * b + h;
+                    mix_dir(n, refl, t[2 * h], tap[k].dir);
+                    tap[k].r_lod = saturate(t[2 * h + 1]);
+                    tap[k].weight = saturate(w[k]);
+                }
+            }
+            return 4;
+        }
+        if (taps >= 2) { /* Charlie at 4 taps: its 2-tap table (no 4-tap sheen table) */
             float w[4];
             ss_lookup_fitted_sample2(lobe == SS_LOOKUP_CHARLIE ? 1 : 0, nv, r, t);
             ss_lookup_fitted_sample2(2, nv, r, w);

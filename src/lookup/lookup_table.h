@@ -1,4 +1,4 @@
-/* The fitted lookup tables, one tap and two taps (layouts in splitsum/lookup.h). lookup_table.c is written by
+/* The fitted lookup tables, one, two and four taps (layouts in splitsum/lookup.h). lookup_table.c is written by
  * tools/fit_lookup.c and regenerates bit for bit (tests/test_lookup.c). Internal header. */
 #ifndef SS_LOOKUP_TABLE_H
 #define SS_LOOKUP_TABLE_H
@@ -7,5 +7,6 @@
 
 extern const float ss_lookup_table_data[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
 extern const float ss_lookup_table2_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
+extern const float ss_lookup_table4_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
 
 #endif

@@ -294,8 +294,8 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: no materials selected");
     if (opt->diffuse == SS_RENDER_DIFFUSE_CUBE && (opt->materials & SS_RENDER_DIELECTRIC) && !set->lambert.data)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: Lambert diffuse needs a Lambert irradiance cube");
-    if (opt->taps < 0 || opt->taps > SS_LOOKUP_MAX_TAPS)
-        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d taps outside 1..%d", opt->taps, SS_LOOKUP_MAX_TAPS);
+    if (opt->taps != 0 && !ss_lookup_taps_valid(opt->taps))
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d taps (the fitted lookup has 1, 2 or 4)", opt->taps);
     if (opt->lookups < 0 || opt->lookups > SS_RENDER_MAX_LOOKUPS)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: %d lookups outside 0..%d", opt->lookups, SS_RENDER_MAX_LOOKUPS);
     res->lookups = opt->lookups > 0 ? opt->lookups : 1;
