@@ -44,12 +44,12 @@ static void bake_usage(FILE *out)
             "  --target LIST       generic (default) | filament | babylon | khronos, a comma list or\n"
             "                      repeated; engine sets go to DIR/<target>/ (docs/engines.md)\n"
             "  --quiet             no progress output\n"
-            "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup.h\n"
+            "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h\n"
             "preview_ggx.png preview_source.png manifest.json.\n");
 }
 
-/* The fitted lookup's tables, 1 and 2 taps: file names indexed by taps - 1. */
-static const char *const lookup_files[2] = {"lookup.ktx2", "lookup2.ktx2"};
+/* The fitted lookup's tables, 1, 2 and 4 taps: file names indexed by log2(taps). */
+static const char *const lookup_files[3] = {"lookup.ktx2", "lookup2.ktx2", "lookup4.ktx2"};
 
 /* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
 
@@ -220,16 +220,16 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
     fprintf(fp, "    {\"file\": \"dfg.exr\", \"kind\": \"lut\", \"format\": \"exr\", \"pixel\": \"half\", "
                 "\"row0\": \"top row of the image = first row of dfg.ktx2\", \"splitsum.lut\": %s},\n",
             lut_json);
-    for (int taps = 1; taps <= 2; taps++) {
+    for (int taps = 1, f = 0; taps <= 4; taps *= 2, f++) {
         char lookup_json[1024];
         if (ss_lookup_json(taps, lookup_json, sizeof lookup_json) < 0)
             lookup_json[0] = '\0';
         fprintf(fp, "    {\"file\": \"%s\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
                     "\"content\": \"the fitted LD lookup, %d tap%s (docs/shading.md)\", \"splitsum.lookup\": %s},\n",
-                lookup_files[taps - 1], taps, taps == 1 ? "" : "s", lookup_json[0] ? lookup_json : "null");
+                lookup_files[f], taps, taps == 1 ? "" : "s", lookup_json[0] ? lookup_json : "null");
     }
     fprintf(fp, "    {\"file\": \"lookup.h\", \"kind\": \"lookup\", \"format\": \"c\", "
-                "\"content\": \"both tables as C arrays\"},\n");
+                "\"content\": \"the three tables as C arrays\"},\n");
     fprintf(fp, "    {\"file\": \"preview_ggx.png\", \"kind\": \"preview\", \"format\": \"png\", "
                 "\"content\": \"ggx.ktx2, all levels side by side, ACES-tonemapped sRGB\"},\n");
     fprintf(fp, "    {\"file\": \"preview_source.png\", \"kind\": \"preview\", \"format\": \"png\", "
@@ -461,8 +461,8 @@ int cmd_bake(int argc, char **argv)
             st = ss_save_image(path, &lut, &so, &err);
         ss_image_free(&lut);
     }
-    /* 6b. the fitted lookup tables (1 and 2 taps), as textures and as a C header */
-    for (int taps = 1; gen && st == SS_OK && taps <= 2; taps++) {
+    /* 6b. the fitted lookup tables (1, 2 and 4 taps), as textures and as a C header */
+    for (int taps = 1, f = 0; gen && st == SS_OK && taps <= 4; taps *= 2, f++) {
         ss_image lk = {0};
         char json[1024];
         st = ss_lookup_table_image(taps, &lk, &err);
@@ -475,7 +475,7 @@ int cmd_bake(int argc, char **argv)
         so.pixel = SS_PIXEL_RGBA32F;
         so.kv = &kv;
         so.kv_count = 1;
-        if (st == SS_OK && join(path, sizeof path, dir, lookup_files[taps - 1]))
+        if (st == SS_OK && join(path, sizeof path, dir, lookup_files[f]))
             st = ss_save_image(path, &lk, &so, &err);
         ss_image_free(&lk);
     }

@@ -26,7 +26,7 @@ else
     echo "test_bake: neither python3 nor node to parse JSON; skipped"
     exit 77
 fi
-for f in ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup.h preview_ggx.png preview_source.png; do
+for f in ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h preview_ggx.png preview_source.png; do
     check "echo '$files' | grep -qx '$f'"
 done
 for f in $files; do
@@ -40,9 +40,10 @@ check "grep -aq '\"lobe\": \"lambert\"' '$out/lambert.ktx2'"
 check "grep -aq 'splitsum.lut' '$out/dfg.ktx2'"
 check "grep -aq 'splitsum.lookup' '$out/lookup.ktx2' && grep -aq '\"t_charlie\"' '$out/lookup.ktx2'"
 check "grep -aq '\"taps\": 2' '$out/lookup2.ktx2' && grep -aq '\"w_charlie\"' '$out/lookup2.ktx2'"
+check "grep -aq '\"taps\": 4' '$out/lookup4.ktx2' && grep -aq '\"w3\"' '$out/lookup4.ktx2'"
 # the C header compiles and holds the table: 32 x 32 x 4 floats
 if command -v cc > /dev/null; then
-    printf '#include "%s"\nint main(void) { return sizeof splitsum_lookup == 32 * 32 * 4 * sizeof(float) && sizeof splitsum_lookup_2tap == 3 * sizeof splitsum_lookup && splitsum_lookup_SIZE == 32 ? 0 : 1; }\n' \
+    printf '#include "%s"\nint main(void) { return sizeof splitsum_lookup == 32 * 32 * 4 * sizeof(float) && sizeof splitsum_lookup_2tap == 3 * sizeof splitsum_lookup && sizeof splitsum_lookup_4tap == 3 * sizeof splitsum_lookup && splitsum_lookup_SIZE == 32 ? 0 : 1; }\n' \
         "$out/lookup.h" > "$out.lk.c"
     check "cc -std=c11 -Wall -Werror -o '$out.lk' '$out.lk.c' && '$out.lk'"
 fi

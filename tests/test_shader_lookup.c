@@ -1,8 +1,9 @@
-/* The GLSL of the fitted lookups, 1 and 2 taps (src/lookup/shaders/lookup.glsl), compiled as C through a small
+/* The GLSL of the fitted lookups, 1, 2 and 4 taps (src/lookup/shaders/lookup.glsl), compiled as C through a small
  * shim of the GLSL types and built-ins it uses (its vector arithmetic is written as function
  * calls for this), evaluated on many directions and compared with ss_lookup_eval. The same file
  * is compiled as GLSL, and lookup.hlsl as HLSL, by tests/test_shaders.sh. */
 #include <math.h>
+#include <stdbool.h>
 
 #include "splitsum/lookup.h"
 #include "testutil.h"
@@ -32,13 +33,14 @@ static vec3 normalize(vec3 a)
 }
 
 /* A GPU's bilinear fetch with clamp-to-edge, at normalised coordinates, of the bound table:
- * sampler 0 the 1-tap table (N x N), sampler 1 the 2-tap table (N x 3N). */
-static const int splitsumLookup = 0, splitsumLookup2 = 1;
+ * sampler 0 the 1-tap table (N x N), sampler 1 the 2-tap table (N x 3N), sampler 2 the 4-tap
+ * table (N x 3N). */
+static const int splitsumLookup = 0, splitsumLookup2 = 1, splitsumLookup4 = 2;
 static vec4 glsl_texture_lod(int sampler, vec2 uv, float lod)
 {
     (void)lod;
     const int n = SS_LOOKUP_TABLE_SIZE, h = sampler ? 3 * n : n;
-    const float *tab = sampler ? ss_lookup_fitted_table2() : ss_lookup_fitted_table();
+    const float *tab = sampler == 0 ? ss_lookup_fitted_table() : sampler == 1 ? ss_lookup_fitted_table2() : ss_lookup_fitted_table4();
     float x = uv.x * n - 0.5f, y = uv.y * h - 0.5f;
     x = glsl_clamp(x, 0.0f, (float)(n - 1));
     y = glsl_clamp(y, 0.0f, (float)(h - 1));
@@ -57,6 +59,8 @@ static vec4 glsl_texture_lod(int sampler, vec2 uv, float lod)
 vec4 splitsumLookup1(vec3 n, vec3 R, float NdotV, float roughness, int lobe);
 vec4 splitsumLookup2Tap(vec3 n, vec3 R, float NdotV, float roughness, int lobe, int k);
 float splitsumLookup2Weight(float NdotV, float roughness, int lobe);
+vec4 splitsumLookup4Tap(vec3 n, vec3 R, float NdotV, float roughness, int k);
+vec4 splitsumLookup4Weights(float NdotV, float roughness);
 #include "lookup/shaders/lookup.glsl"
 
 static double diff(vec4 g, const ss_lookup_tap *t)
@@ -84,8 +88,23 @@ int main(void)
             worst = fmax(worst, fabs(splitsumLookup2Weight(nv, r, lobe) - t[0].weight));
             CHECK(fabs(t[0].weight + t[1].weight - 1.0) < 1e-6);
         }
+        /* 4 taps, GGX */
+        ss_lookup_tap t[SS_LOOKUP_MAX_TAPS];
+        CHECK(ss_lookup_eval(SS_LOOKUP_FITTED, SS_LOOKUP_GGX, 4, nf, v, r, t) == 4);
+        vec4 w = splitsumLookup4Weights(nv, r);
+        float gw[4] = {w.x, w.y, w.z, w.w};
+        double sum = 0.0;
+        for (int q = 0; q < 4; q++) {
+            worst = fmax(worst, diff(splitsumLookup4Tap(n, R, nv, r, q), &t[q]));
+            worst = fmax(worst, fabs(gw[q] - t[q].weight));
+            sum += t[q].weight;
+        }
+        CHECK_MSG(fabs(sum - 1.0) < 1e-5, "4-tap weights sum to %.7f", sum); /* the furnace stays exact */
+        /* the sheen at 4 taps reads its 2 taps */
+        CHECK(ss_lookup_eval(SS_LOOKUP_FITTED, SS_LOOKUP_CHARLIE, 4, nf, v, r, t) == 2);
     }
-    printf("GLSL lookup (as C) vs ss_lookup_eval, 1 and 2 taps: worst difference %.3g over 2000 directions x 2 lobes\n", worst);
+    printf("GLSL lookup (as C) vs ss_lookup_eval, 1, 2 and 4 taps: worst difference %.3g over 2000 directions x 2 lobes\n",
+           worst);
     CHECK(worst < 1e-4); /* float rounding of the texel coordinates: the 2-tap table is 96 rows */
     return test_finish("test_shader_lookup");
 }

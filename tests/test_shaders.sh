@@ -13,12 +13,14 @@ sh="$SS_SOURCE_DIR/src/lookup/shaders"
   echo '#version 450'
   echo 'layout(binding = 0) uniform sampler2D splitsumLookup;'
   echo 'layout(binding = 2) uniform sampler2D splitsumLookup2;'
+  echo 'layout(binding = 3) uniform sampler2D splitsumLookup4;'
   cat "$sh/lookup.glsl"
   echo 'layout(local_size_x = 1) in;'
   echo 'layout(std430, binding = 1) buffer Out { vec4 o[]; };'
   echo 'void main() { vec3 n = vec3(0.6, 0.0, 0.8); vec3 R = reflect(vec3(0.0, 0.0, -1.0), n);'
   echo '  o[0] = splitsumLookup1(n, R, 0.8, 0.5, 0); o[1] = splitsumLookup1(n, R, 0.8, 0.5, 1);'
-  echo '  o[2] = splitsumLookup2Tap(n, R, 0.8, 0.5, 0, 1) * splitsumLookup2Weight(0.8, 0.5, 1); }'
+  echo '  o[2] = splitsumLookup2Tap(n, R, 0.8, 0.5, 0, 1) * splitsumLookup2Weight(0.8, 0.5, 1);'
+  echo '  o[3] = splitsumLookup4Tap(n, R, 0.8, 0.5, 3) * splitsumLookup4Weights(0.8, 0.5).w; }'
 } > "$out/lookup.comp"
 if ! glslangValidator -V "$out/lookup.comp" -o "$out/lookup.spv" > "$out/glsl.log" 2>&1; then
   echo "FAIL: lookup.glsl does not compile"; cat "$out/glsl.log"; fail=1
@@ -26,12 +28,14 @@ fi
 {
   echo 'Texture2D SplitsumLookup : register(t0);'
   echo 'Texture2D SplitsumLookup2 : register(t1);'
+  echo 'Texture2D SplitsumLookup4 : register(t2);'
   echo 'SamplerState LinearClamp : register(s0);'
   cat "$sh/lookup.hlsl"
   echo 'RWStructuredBuffer<float4> Out : register(u0);'
   echo '[numthreads(1, 1, 1)] void main() { float3 n = float3(0.6, 0.0, 0.8); float3 R = reflect(float3(0.0, 0.0, -1.0), n);'
   echo '  Out[0] = SplitsumLookup1(n, R, 0.8, 0.5, 0); Out[1] = SplitsumLookup1(n, R, 0.8, 0.5, 1);'
-  echo '  Out[2] = SplitsumLookup2Tap(n, R, 0.8, 0.5, 0, 1) * SplitsumLookup2Weight(0.8, 0.5, 1); }'
+  echo '  Out[2] = SplitsumLookup2Tap(n, R, 0.8, 0.5, 0, 1) * SplitsumLookup2Weight(0.8, 0.5, 1);'
+  echo '  Out[3] = SplitsumLookup4Tap(n, R, 0.8, 0.5, 3) * SplitsumLookup4Weights(0.8, 0.5).w; }'
 } > "$out/lookup.hlsl"
 if ! glslangValidator -D -V -S comp -e main "$out/lookup.hlsl" -o "$out/lookup_hlsl.spv" > "$out/hlsl.log" 2>&1; then
   echo "FAIL: lookup.hlsl does not compile"; cat "$out/hlsl.log"; fail=1

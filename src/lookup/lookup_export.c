@@ -9,17 +9,28 @@
 ss_status ss_lookup_table_image(int taps, ss_image *out, ss_error *err)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
-    if (taps != 1 && taps != 2)
-        return ss_error_set(err, SS_ERR_INVALID_ARG, "lookup: %d taps (1 or 2)", taps);
+    if (!ss_lookup_taps_valid(taps))
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "lookup: %d taps (1, 2 or 4)", taps);
     ss_status st = ss_image_alloc(out, n, taps == 1 ? n : 3 * n, 4, err);
     if (st == SS_OK)
-        memcpy(out->data, taps == 1 ? ss_lookup_table_data : ss_lookup_table2_data,
+        memcpy(out->data, taps == 1 ? ss_lookup_table_data : taps == 2 ? ss_lookup_table2_data : ss_lookup_table4_data,
                taps == 1 ? sizeof ss_lookup_table_data : sizeof ss_lookup_table2_data);
     return st;
 }
 
 int ss_lookup_json(int taps, char *buf, size_t n)
 {
+    if (taps == 4) {
+        int w = snprintf(buf, n,
+                         "{\"taps\": 4, \"lobe\": \"ggx\", \"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness, in each "
+                         "of 3 blocks of rows\", \"endpoints\": true, \"blocks\": [[\"t0\", \"r_lod0\", \"t1\", \"r_lod1\"], "
+                         "[\"t2\", \"r_lod2\", \"t3\", \"r_lod3\"], [\"w0\", \"w1\", \"w2\", \"w3\"]], \"weights\": \"tap k "
+                         "w_k, sum 1\", \"direction\": \"normalize(mix(n, R, t)), R = reflect(-v, n)\", "
+                         "\"lod\": \"the LD cube's mapping of r_lod\", \"sampling\": \"bilinear, clamp to edge, "
+                         "u = (0.5 + x (size - 1)) / size, v = (b size + 0.5 + y (size - 1)) / (3 size) in block b\"}",
+                         SS_LOOKUP_TABLE_SIZE);
+        return w >= 0 && (size_t)w < n ? w : -1;
+    }
     int w = taps == 2
                 ? snprintf(buf, n,
                            "{\"taps\": 2, \"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness, in each of 3 blocks "
@@ -59,11 +70,14 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
     fprintf(fp, "/* %s_2tap: the 2-tap table, %d x %d: three %d x %d blocks of rows, GGX (t0, r_lod0, t1, r_lod1),\n"
                 " * Charlie (the same), weights (w_ggx, w_charlie, 0, 0); tap 0 weighs w, tap 1 weighs 1 - w. */\n",
             ident, n, 3 * n, n, n);
+    fprintf(fp, "/* %s_4tap: the GGX 4-tap table, %d x %d: three %d x %d blocks of rows, (t0, r_lod0, t1, r_lod1),\n"
+                " * (t2, r_lod2, t3, r_lod3), weights (w0, w1, w2, w3), which sum to 1. */\n",
+            ident, n, 3 * n, n, n);
     fprintf(fp, "#define %s_SIZE %d\n", ident, n);
-    for (int t = 1; t <= 2; t++) {
-        const float *data = t == 1 ? ss_lookup_table_data : ss_lookup_table2_data;
+    for (int t = 1; t <= 4; t *= 2) {
+        const float *data = t == 1 ? ss_lookup_table_data : t == 2 ? ss_lookup_table2_data : ss_lookup_table4_data;
         int texels = (t == 1 ? 1 : 3) * n * n;
-        fprintf(fp, "\nstatic const float %s%s[%d] = {\n", ident, t == 1 ? "" : "_2tap", texels * 4);
+        fprintf(fp, "\nstatic const float %s%s[%d] = {\n", ident, t == 1 ? "" : t == 2 ? "_2tap" : "_4tap", texels * 4);
         for (int i = 0; i < texels; i++) {
             const float *p = data + (size_t)i * 4;
             fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);

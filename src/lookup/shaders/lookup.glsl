@@ -42,3 +42,29 @@ float splitsumLookup2Weight(float NdotV, float roughness, int lobe)
     vec4 w = textureLod(splitsumLookup2, vec2(u, (2.0 * size + y) / (3.0 * size)), 0.0);
     return clamp(lobe == 0 ? w.x : w.y, 0.0, 1.0);
 }
+
+// Four taps (GGX): bind lookup4.ktx2 (32 x 96: taps 0-1, taps 2-3, weights) as splitsumLookup4.
+// Tap k (0 .. 3): direction (xyz) and roughness (w); splitsumLookup4Weights gives the four
+// weights (they sum to 1). LD = sum over k of weights[k] LD(tap k). The sheen keeps its 2 taps.
+// Cost: three 2D fetches (two tap pairs and the weights), four mixes and normalizes (about
+// 48 ALU) and four cube fetches.
+vec4 splitsumLookup4Tap(vec3 n, vec3 R, float NdotV, float roughness, int k)
+{
+    float size = 32.0;
+    float u = (0.5 + clamp(NdotV, 0.0, 1.0) * (size - 1.0)) / size;
+    float y = 0.5 + clamp(roughness, 0.0, 1.0) * (size - 1.0);
+    vec4 t = textureLod(splitsumLookup4, vec2(u, ((k < 2 ? 0.0 : size) + y) / (3.0 * size)), 0.0);
+    bool first = k == 0 || k == 2;
+    float lerpFactor = first ? t.x : t.z;
+    float rLod = clamp(first ? t.y : t.w, 0.0, 1.0);
+    vec3 d = normalize(mix(n, R, lerpFactor));
+    return vec4(d.x, d.y, d.z, rLod);
+}
+
+vec4 splitsumLookup4Weights(float NdotV, float roughness)
+{
+    float size = 32.0;
+    float u = (0.5 + clamp(NdotV, 0.0, 1.0) * (size - 1.0)) / size;
+    float y = 0.5 + clamp(roughness, 0.0, 1.0) * (size - 1.0);
+    return textureLod(splitsumLookup4, vec2(u, (2.0 * size + y) / (3.0 * size)), 0.0);
+}
