@@ -118,15 +118,15 @@ static int render_all(const ss_cubemap *env, int size, int samples, unsigned mat
 
 static int render_fitted(const ss_cubemap *env, int size, int samples, int taps, ss_render_result *res)
 {
-    return render_lookups(env, size, samples, SS_RENDER_METAL, 1, SS_LOOKUP_FITTED, taps, res);
+    return render_lookups(env, size, samples, SS_RENDER_METAL | SS_RENDER_SHEEN, 1, SS_LOOKUP_FITTED, taps, res);
 }
 
-/* Sum of rel_l1 over the metal spheres with r >= 0.6 of a one-lookup result. */
-static double rough_metal_l1(const ss_render_result *res)
+/* Sum of rel_l1 over the spheres of `material` with r >= r_min of a one-lookup result. */
+static double sum_l1(const ss_render_result *res, int material, double r_min)
 {
     double sum = 0.0;
     for (int s = 0; s < res->spheres; s++)
-        if (res->sphere[0][s].roughness >= 0.55)
+        if (res->sphere[0][s].material == material && res->sphere[0][s].roughness >= r_min)
             sum += res->sphere[0][s].rel_l1;
     return sum;
 }
@@ -158,7 +158,15 @@ static void test_furnace(int small)
         CHECK_MSG(fabs(sp->rel_mean) < 0.01 + sp->truth_noise, "furnace %s r=%.2f rel_mean %.4f noise %.4f",
                   ss_render_material_name(sp->material), sp->roughness, sp->rel_mean, sp->truth_noise);
     }
-    /* 2 and 4 taps: their weights sum to 1, so they shade the furnace as the 1-tap lookup does */
+    ss_render_result_free(&res);
+    /* 2 and 4 taps: their weights sum to 1 and every kernel is normalised (the sheen's GGX tap
+     * too), so they shade the furnace as the 1-tap lookup does (the same spheres and seeds) */
+    ss_render_result one;
+    if (!render_fitted(&env, small ? 48 : 96, small ? 64 : 256, 1, &one)) {
+        CHECK(0);
+        ss_cubemap_free(&env);
+        return;
+    }
     for (int taps = 2; taps <= 4; taps += 2) {
         ss_render_result rt;
         if (!render_fitted(&env, small ? 48 : 96, small ? 64 : 256, taps, &rt)) {
@@ -166,14 +174,14 @@ static void test_furnace(int small)
             continue;
         }
         for (int s = 0; s < rt.spheres; s++)
-            for (int q = 0; q < res.spheres; q++)
-                if (res.sphere[SS_LOOKUP_FITTED][q].material == SS_RENDER_METAL &&
-                    res.sphere[SS_LOOKUP_FITTED][q].roughness == rt.sphere[0][s].roughness)
-                    CHECK_MSG(fabs(rt.sphere[0][s].rel_mean - res.sphere[SS_LOOKUP_FITTED][q].rel_mean) < 1e-5,
-                              "furnace, %d taps, r=%.2f: rel_mean %.6f", taps, rt.sphere[0][s].roughness, rt.sphere[0][s].rel_mean);
+            CHECK_MSG(rt.sphere[0][s].material == one.sphere[0][s].material &&
+                          fabs(rt.sphere[0][s].rel_mean - one.sphere[0][s].rel_mean) < 1e-5,
+                      "furnace, %d taps, %s r=%.2f: rel_mean %.6f, 1 tap %.6f", taps,
+                      ss_render_material_name(rt.sphere[0][s].material), rt.sphere[0][s].roughness, rt.sphere[0][s].rel_mean,
+                      one.sphere[0][s].rel_mean);
         ss_render_result_free(&rt);
     }
-    ss_render_result_free(&res);
+    ss_render_result_free(&one);
     ss_cubemap_free(&env);
 }
 
@@ -209,18 +217,21 @@ static void test_beats_peers(int small)
     CHECK(l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_KARIS][0] && l1[SS_LOOKUP_FITTED][0] < l1[SS_LOOKUP_FILAMENT][0]);
     CHECK(l1[SS_LOOKUP_FITTED][1] < 0.8 * l1[SS_LOOKUP_KARIS][1]);
     ss_render_result_free(&res);
-    /* the 2-tap GGX lookup improves on the 1-tap one, and 4 taps on 2 */
+    /* the 2-tap GGX lookup improves on the 1-tap one, and 4 taps on 2; the sheen's two kernels
+     * on its one */
     double two = 0.0, four = 0.0;
     if (render_fitted(&sky, small ? 96 : 144, small ? 96 : 384, 2, &res)) {
-        two = rough_metal_l1(&res);
-        printf("sum of rel_l1 (metal r >= 0.6), fitted 2 taps: %.3f\n", two);
+        two = sum_l1(&res, SS_RENDER_METAL, 0.55);
+        double sheen2 = sum_l1(&res, SS_RENDER_SHEEN, 0.35);
+        printf("sum of rel_l1 (metal r >= 0.6 | sheen r >= 0.4), fitted 2 taps: %.3f | %.3f\n", two, sheen2);
         CHECK(two < l1[SS_LOOKUP_FITTED][0]);
+        CHECK(sheen2 < 0.8 * l1[SS_LOOKUP_FITTED][1]);
         ss_render_result_free(&res);
     } else {
         CHECK(0);
     }
     if (render_fitted(&sky, small ? 96 : 144, small ? 96 : 384, 4, &res)) {
-        four = rough_metal_l1(&res);
+        four = sum_l1(&res, SS_RENDER_METAL, 0.55);
         printf("sum of rel_l1 (metal r >= 0.6), fitted 4 taps: %.3f\n", four);
         CHECK(four < two);
         ss_render_result_free(&res);
@@ -230,8 +241,8 @@ static void test_beats_peers(int small)
     ss_cubemap_free(&sky);
 }
 
-/* Rows of the committed tables, refitted: the same bits (1 tap: a GGX and a Charlie row; 2 and
- * 4 taps: a GGX row each). Under the sanitizers (small) a reduced training set only runs the fitter through
+/* Rows of the committed tables, refitted: the same bits (1 and 2 taps: a GGX and a Charlie row
+ * each; 4 taps: a GGX row). Under the sanitizers (small) a reduced training set only runs the fitter through
  * every path, as the full one would take minutes there. */
 static void test_regenerate(int small)
 {
@@ -252,8 +263,8 @@ static void test_regenerate(int small)
         return;
     }
     const int n = SS_LOOKUP_TABLE_SIZE;
-    const struct { int lobe, taps, row; } rows[4] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}, {0, 4, 20}};
-    for (int q = 0; q < 4; q++) {
+    const struct { int lobe, taps, row; } rows[5] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}, {1, 2, 19}, {0, 4, 20}};
+    for (int q = 0; q < 5; q++) {
         lk_cell c[SS_LOOKUP_TABLE_SIZE];
         int lobe = rows[q].lobe, taps = rows[q].taps, row = rows[q].row, same = 1;
         lk_fit_row(&tr, (ss_lookup_lobe)lobe, taps, row, c);

@@ -26,6 +26,10 @@
  *              one zonal lobe (Cocco, Zanni & Chermain 2024 sample along its major axis).
  *   fitted, 4 taps (GGX only): four such fetches (t_k, r_lod_k) weighing w_k, sum w_k = 1, fitted
  *              together starting from the 2-tap optimum; the sheen reads its 2-tap table.
+ *   fitted sheen, 2 taps: two kernels, a Charlie tap (t0, r_lod0) weighing w and a GGX tap
+ *              (t1, r_lod1, read from the GGX cube with its mapping) weighing 1 - w: one Charlie
+ *              level has the wrong shape for the grazing sheen lobe, a blend with the GGX lobe
+ *              fits it better (docs/render.md). Both kernels are normalised: the furnace holds.
  * For Charlie sheen the peers' lookups read the Charlie cube at R (the Khronos sample viewer);
  * only the fitted lookup has its own sheen table.
  *
@@ -34,7 +38,7 @@
  * texel (i, j) at n.v = i / (N - 1) (column, x), r = j / (N - 1) (row, y): sample it bilinearly
  * with clamp-to-edge at uv = (x (N - 1) + 0.5) / N ("endpoints" axes, as splitsum's FGD tables).
  * The 2-tap table: N x 3N texels, three N x N blocks stacked in rows: block 0 the GGX taps
- * (t0, r_lod0, t1, r_lod1), block 1 the Charlie taps, block 2 the weights (w_ggx, w_charlie, 0, 0);
+ * (t0, r_lod0, t1, r_lod1), block 1 the sheen taps (tap 1 reads the GGX cube), block 2 the weights (w_ggx, w_charlie, 0, 0);
  * within block b sample at v = (b N + 0.5 + r (N - 1)) / (3 N), which never reads another block.
  * The 4-tap table (GGX): N x 3N texels, the same three-block layout: block 0 (t0, r_lod0, t1,
  * r_lod1), block 1 (t2, r_lod2, t3, r_lod3), block 2 the weights (w0, w1, w2, w3).
@@ -65,11 +69,14 @@ typedef enum ss_lookup {
 /* Which LD cube a lookup is for. */
 typedef enum ss_lookup_lobe { SS_LOOKUP_GGX = 0, SS_LOOKUP_CHARLIE = 1 } ss_lookup_lobe;
 
-/* One LD fetch: unit direction, the perceptual roughness whose level to read, and its weight. */
+/* One LD fetch: unit direction, the perceptual roughness whose level to read (with that cube's
+ * mapping), its weight, and which LD cube it reads (the fitted sheen's 2-tap variant reads its
+ * second tap from the GGX cube). */
 typedef struct ss_lookup_tap {
     float dir[3];
     float r_lod;
     float weight;
+    ss_lookup_lobe cube;
 } ss_lookup_tap;
 
 #define SS_LOOKUP_MAX_TAPS 4

@@ -236,9 +236,15 @@ static double objective_mix(const search *z, const double *p)
     return sum;
 }
 
+/* The objective of search z's fetch set (no proximal term). */
+static double plain(const search *z, const double *p)
+{
+    return z->mix ? objective_mix(z, p) : objective(z->s, z->count, z->taps, p);
+}
+
 static double cost(const search *z, const double *p)
 {
-    double j = z->mix ? objective_mix(z, p) : objective(z->s, z->count, z->taps, p);
+    double j = plain(z, p);
     if (z->prox > 0.0) {
         double d2 = 0.0;
         for (int k = 0; k < z->dims; k++) {
@@ -290,6 +296,7 @@ typedef struct problem {
     sample *s;
     int count;
     double wsum, theta, lo, hi, r;
+    ss_lookup_lobe lobe;
 } problem;
 
 static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, problem *pb)
@@ -353,6 +360,7 @@ static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, 
     pb->wsum = wsum;
     pb->theta = theta;
     pb->r = r;
+    pb->lobe = lobe;
     pb->lo = lobe == SS_LOOKUP_CHARLIE ? -(0.5 * M_PI - 0.5 * theta) + 0.02 : -0.5 * theta;
     pb->hi = theta;
     if (theta < 1e-6)
@@ -402,14 +410,71 @@ static void split_two_to_four(const double *two, double spread, double *q)
     q[10] = 0.5 * (1.0 - two[4]);
 }
 
+/* Four taps in a canonical order: by angle from R towards the view side (ties: the sharper
+ * first). The objective does not care which tap is which, but the table is interpolated
+ * between rows fitted independently, and a blend of tap 2 of one row with tap 2 of the next is
+ * only a fetch between them when both rows number their taps the same way. */
+static void sort_four(double *q)
+{
+    double tap[4][3];
+    for (int k = 0; k < 4; k++) {
+        tap[k][0] = q[2 * k];
+        tap[k][1] = q[2 * k + 1];
+        tap[k][2] = k < 3 ? q[8 + k] : 1.0 - q[8] - q[9] - q[10];
+    }
+    for (int a = 1; a < 4; a++) /* insertion sort: stable, four items */
+        for (int b = a; b > 0 && (tap[b][0] > tap[b - 1][0] || (tap[b][0] == tap[b - 1][0] && tap[b][1] < tap[b - 1][1])); b--)
+            for (int c = 0; c < 3; c++) {
+                double x = tap[b][c];
+                tap[b][c] = tap[b - 1][c];
+                tap[b - 1][c] = x;
+            }
+    for (int k = 0; k < 4; k++) {
+        q[2 * k] = tap[k][0];
+        q[2 * k + 1] = tap[k][1];
+        if (k < 3)
+            q[8 + k] = tap[k][2];
+    }
+}
+
+/* The sheen's two kernels from its 1-tap optimum q = (phi, r_lod): the Charlie tap alone (a = 1,
+ * exactly the 1-tap error) or blended half and half with a GGX tap at R, level r; searched from
+ * `fresh` of these (1: both, the better kept; 0: only the blend, kept if clearly better than q). */
+static void sheen_two_kernels(const problem *pb, const search *z, int fresh, double *q)
+{
+    double best = fresh ? INFINITY : 0.98 * plain(z, q), qs[LK_MAX_DIMS], h[LK_MAX_DIMS];
+    search zs = *z;
+    zs.prox = 0.0;
+    for (int st = fresh ? 0 : 1; st < 2; st++) {
+        qs[0] = q[0];
+        qs[1] = q[1];
+        qs[2] = st ? pb->theta : q[0];
+        qs[3] = st ? pb->r : q[1];
+        qs[4] = st ? 0.5 : 1.0;
+        for (int k = 0; k < zs.dims; k++)
+            qs[k] = clampd(qs[k], zs.lo[k], zs.hi[k]);
+        initial_steps(pb, &zs, 0, h);
+        double j = compass(&zs, qs, h);
+        if (j < best) {
+            best = j;
+            memcpy(q, qs, (size_t)zs.dims * sizeof *q);
+        }
+    }
+}
+
 /* Solves one cell. p (parameters, angles as phi / theta on the way in and out) is the start
  * when `start`; otherwise one tap starts from the best of a coarse grid, two taps from the
  * one-tap optimum split into a sharper and a blurrier fetch, and four taps from the two-tap
- * optimum (split_two_to_four). */
+ * optimum (split_two_to_four). The sheen's two taps are two kernels: tap 0 reads the Charlie
+ * cube, tap 1 the GGX cube (LK_MIX_GGX), whose wider, differently shaped lobe supplies what
+ * one Charlie level lacks (docs/render.md); a row's continuation may stick at a = 1, so every
+ * cell also tries the blend afresh. */
 static void solve(const problem *pb, int taps, int start, double *p, lk_cell *out)
 {
     search z;
     search_init(pb, taps, &z);
+    if (pb->lobe == SS_LOOKUP_CHARLIE && taps == 2)
+        z.mix = LK_MIX_GGX;
     double q[LK_MAX_DIMS], h[LK_MAX_DIMS];
     for (int k = 0; k < z.dims; k++)
         q[k] = is_angle(taps, k) ? p[k] * pb->theta : p[k];
@@ -431,6 +496,10 @@ static void solve(const problem *pb, int taps, int start, double *p, lk_cell *ou
         if (taps >= 2) {
             double h1[2] = {(pb->hi - pb->lo) / 8.0, 0.1};
             compass(&z1, q, h1);
+        }
+        if (z.mix) {
+            sheen_two_kernels(pb, &z, 1, q);
+        } else if (taps >= 2) {
             q[2] = q[0];
             q[3] = clampd(q[1] + 0.1, 0.0, 1.0);
             q[1] = clampd(q[1] - 0.1, 0.0, 1.0);
@@ -465,12 +534,16 @@ static void solve(const problem *pb, int taps, int start, double *p, lk_cell *ou
         z.p0[k] = q[k];
     }
     if (start)
-        z.prox = LK_PROX * objective(pb->s, pb->count, taps, q);
+        z.prox = LK_PROX * plain(&z, q);
     compass(&z, q, h);
+    if (z.mix && start)
+        sheen_two_kernels(pb, &z, 0, q);
+    if (taps == 4)
+        sort_four(q);
     double karis[2] = {pb->theta, pb->r};
     out->taps = taps;
     out->err_karis = objective(pb->s, pb->count, 1, karis) / pb->wsum;
-    out->err = objective(pb->s, pb->count, taps, q) / pb->wsum;
+    out->err = plain(&z, q) / pb->wsum;
     tap_weights(taps, q, out->w);
     for (int k = 0; k < taps; k++) {
         out->t[k] = lerp_factor(q[2 * k], pb->theta);

@@ -105,6 +105,7 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[
     float alpha = r * r;
     tap->r_lod = r;
     tap->weight = 1.0f;
+    tap->cube = lobe;
     if (lobe == SS_LOOKUP_CHARLIE && kind != SS_LOOKUP_FITTED)
         kind = SS_LOOKUP_KARIS;
     switch (kind) {
@@ -135,6 +136,7 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[
                     mix_dir(n, refl, t[2 * h], tap[k].dir);
                     tap[k].r_lod = saturate(t[2 * h + 1]);
                     tap[k].weight = saturate(w[k]);
+                    tap[k].cube = SS_LOOKUP_GGX;
                 }
             }
             return 4;
@@ -148,6 +150,8 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[
                 mix_dir(n, refl, t[2 * k], tap[k].dir);
                 tap[k].r_lod = saturate(t[2 * k + 1]);
                 tap[k].weight = k == 0 ? w0 : 1.0f - w0;
+                /* the sheen's second tap is a second kernel: it reads the GGX cube */
+                tap[k].cube = lobe == SS_LOOKUP_CHARLIE && k == 1 ? SS_LOOKUP_GGX : lobe;
             }
             return 2;
         }

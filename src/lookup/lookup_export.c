@@ -37,6 +37,7 @@ int ss_lookup_json(int taps, char *buf, size_t n)
                            "of rows\", \"endpoints\": true, \"blocks\": [[\"t0_ggx\", \"r_lod0_ggx\", \"t1_ggx\", "
                            "\"r_lod1_ggx\"], [\"t0_charlie\", \"r_lod0_charlie\", \"t1_charlie\", \"r_lod1_charlie\"], "
                            "[\"w_ggx\", \"w_charlie\", \"0\", \"0\"]], \"weights\": \"tap 0 w, tap 1 1 - w\", "
+                           "\"charlie_tap1_cube\": \"ggx\", "
                            "\"direction\": \"normalize(mix(n, R, t)), R = reflect(-v, n)\", "
                            "\"lod\": \"the LD cube's mapping of r_lod\", \"sampling\": \"bilinear, clamp to edge, "
                            "u = (0.5 + x (size - 1)) / size, v = (b size + 0.5 + y (size - 1)) / (3 size) in block b\"}",
@@ -68,7 +69,8 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
                 " * texture; sample bilinearly, clamp to edge, at uv = (0.5 + x (N - 1)) / N. */\n",
             n, n, n, n - 1, n - 1);
     fprintf(fp, "/* %s_2tap: the 2-tap table, %d x %d: three %d x %d blocks of rows, GGX (t0, r_lod0, t1, r_lod1),\n"
-                " * Charlie (the same), weights (w_ggx, w_charlie, 0, 0); tap 0 weighs w, tap 1 weighs 1 - w. */\n",
+                " * sheen (the same; its tap 1 reads the GGX cube), weights (w_ggx, w_charlie, 0, 0); tap 0 weighs w,\n"
+                " * tap 1 weighs 1 - w. */\n",
             ident, n, 3 * n, n, n);
     fprintf(fp, "/* %s_4tap: the GGX 4-tap table, %d x %d: three %d x %d blocks of rows, (t0, r_lod0, t1, r_lod1),\n"
                 " * (t2, r_lod2, t3, r_lod3), weights (w0, w1, w2, w3), which sum to 1. */\n",

@@ -50,12 +50,14 @@ static void specular_ab(const render_job *j, const float t[4], double *a, double
     }
 }
 
-/* The weighted sum of a lookup's trilinear LD fetches. */
-static void ld_fetch(const ss_cubemap *cm, ss_mapping mapping, const ss_lookup_tap *tap, int taps, float out[4])
+/* The weighted sum of a lookup's trilinear LD fetches, each from the cube it names. */
+static void ld_fetch(const ss_render_set *s, const ss_lookup_tap *tap, int taps, float out[4])
 {
     out[0] = out[1] = out[2] = out[3] = 0.0f;
     for (int k = 0; k < taps; k++) {
         float ld[4];
+        const ss_cubemap *cm = tap[k].cube == SS_LOOKUP_CHARLIE ? &s->charlie : &s->ggx;
+        ss_mapping mapping = tap[k].cube == SS_LOOKUP_CHARLIE ? s->charlie_mapping : s->ggx_mapping;
         ss_cubemap_sample_trilinear(cm, (float)rd_lod_from_roughness(mapping, tap[k].r_lod, cm->levels), tap[k].dir, ld);
         for (int c = 0; c < 4; c++)
             out[c] += tap[k].weight * ld[c];
@@ -80,12 +82,12 @@ static void shade_split(const render_job *j, ss_lookup lookup, int kind, double 
         int nt = ss_lookup_eval(lookup, SS_LOOKUP_CHARLIE, taps, nf, v, (float)r, tap);
         if (j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
             memcpy(tap[0].dir, nf, sizeof tap[0].dir);
-        ld_fetch(&s->charlie, s->charlie_mapping, tap, nt, ld);
+        ld_fetch(s, tap, nt, ld);
         for (int c = 0; c < 3; c++)
             rgb[c] = m.sheen[c] * ld[c] * t[j->lut_charlie];
     } else {
         int nt = ss_lookup_eval(lookup, SS_LOOKUP_GGX, taps, nf, v, (float)r, tap);
-        ld_fetch(&s->ggx, s->ggx_mapping, tap, nt, ld);
+        ld_fetch(s, tap, nt, ld);
         double a, b;
         specular_ab(j, t, &a, &b);
         for (int c = 0; c < 3; c++)

@@ -21,6 +21,8 @@ vec4 splitsumLookup1(vec3 n, vec3 R, float NdotV, float roughness, int lobe)
 // Two taps: bind lookup2.ktx2 (32 x 96: GGX taps, Charlie taps, weights) as splitsumLookup2.
 // Tap k (0 or 1) of the pair: direction (xyz) and roughness (w); its weight is
 // splitsumLookup2Weight (tap 0) or 1 minus it (tap 1). LD = w0 LD(tap 0) + (1 - w0) LD(tap 1).
+// The sheen (lobe 1) blends two kernels: its tap 0 reads the Charlie cube, its tap 1 the GGX
+// cube (with the GGX cube's level mapping).
 // Cost: two 2D fetches, two mixes and normalizes (about 24 ALU) and a second cube fetch.
 vec4 splitsumLookup2Tap(vec3 n, vec3 R, float NdotV, float roughness, int lobe, int k)
 {

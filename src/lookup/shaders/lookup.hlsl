@@ -15,7 +15,7 @@ float4 SplitsumLookup1(float3 n, float3 R, float NdotV, float roughness, int lob
 }
 
 // Two taps: tap k's direction and roughness; LD = w0 LD(tap 0) + (1 - w0) LD(tap 1) with
-// w0 = SplitsumLookup2Weight.
+// w0 = SplitsumLookup2Weight. The sheen (lobe 1): tap 0 reads the Charlie cube, tap 1 the GGX cube.
 float4 SplitsumLookup2Tap(float3 n, float3 R, float NdotV, float roughness, int lobe, int k)
 {
     const float size = 32.0;
