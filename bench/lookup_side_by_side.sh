@@ -1,8 +1,10 @@
 #!/bin/bash
-# Every lookup side by side on every map (the fitted one with 1 and 2 taps): bakes each map at 256 (so that the mirror reads the
+# Every lookup side by side on every map (the fitted one with 1, 2 and 4 taps): bakes each map at 256 (so that the mirror reads the
 # source's own detail; at the source's face size where that is smaller), renders the spheres with all five lookups against one ground truth, and
 # prints the markdown tables of docs/render.md (rel_l1 / rel_mean per sphere), plus the
-# dielectric with the L2 SH and with the Lambert cube.
+# dielectric with the L2 SH and with the Lambert cube; then, per map and roughness, each fitted
+# variant's rel_l1 as a multiple of the best peer lookup's on the same sphere (metal: the best of
+# karis, filament, frostbite, hdrp; sheen: the better of the R and n lookups).
 #   bench/lookup_side_by_side.sh [BUILD_DIR] [OUT_DIR]     (SAMPLES=1024 SIZE=384 by default)
 set -euo pipefail
 build=${1:-build}
@@ -28,6 +30,8 @@ for m in "${maps[@]}"; do
     --materials sheen --sheen-at-normal > /dev/null
   "$cli" render "$out/$m" -o "$out/${m}_2tap.png" --json "$out/${m}_2tap.json" --size "$size" --samples "$samples" \
     --materials metal,sheen --lookup fitted --taps 2 > /dev/null
+  "$cli" render "$out/$m" -o "$out/${m}_4tap.png" --json "$out/${m}_4tap.json" --size "$size" --samples "$samples" \
+    --materials metal --lookup fitted --taps 4 > /dev/null
   "$cli" render "$out/$m" -o "$out/${m}_cube.png" --json "$out/${m}_cube.json" --size "$size" --samples "$samples" \
     --materials dielectric --diffuse cube > /dev/null
 done
@@ -42,8 +46,9 @@ for m in maps:
     print("| material | lookup | " + " | ".join(f"r = {r:.1f}" for r in rs) + " |")
     print("|---|---|" + "---|" * len(rs))
     two = ("fitted, 2 taps", json.load(open(f"{out}/{m}_2tap.json"))["spheres"])
+    four = ("fitted, 4 taps", json.load(open(f"{out}/{m}_4tap.json"))["spheres"])
     for mat in ("metal", "sheen"):
-        rows = list(looks) + [two]
+        rows = list(looks) + [two, four]
         if mat == "sheen":
             rows = [("R (karis)", looks[0][1]), ("n", json.load(open(f"{out}/{m}_n.json"))["spheres"])] + \
                    [l for l in looks if l[0] == "fitted"] + [two]
@@ -58,4 +63,26 @@ for m in maps:
         f"{a['truth_noise']:.3f} / {b['truth_noise']:.3f} / {c['truth_noise']:.3f}" for a, b, c in zip(
             [s for s in looks[0][1] if s['material'] == 'metal'], [s for s in looks[0][1] if s['material'] == 'sheen'],
             cube)) + " |")
+print("\n### rel_l1 / the best peer's rel_l1 on the same sphere (targets: metal 1 tap <= 0.7 at r >= 0.4, 4 taps <= 0.5; sheen <= 0.5)\n")
+print("| map | material | lookup | r = 0.2 | r = 0.4 | r = 0.6 | r = 0.8 | r = 1.0 |")
+print("|---|---|---|---|---|---|---|---|")
+for m in maps:
+    d = json.load(open(f"{out}/{m}.json"))
+    looks = dict([(d["lookup"], d["spheres"])] + [(l["name"], l["spheres"]) for l in d.get("lookups", [])])
+    two = json.load(open(f"{out}/{m}_2tap.json"))["spheres"]
+    four = json.load(open(f"{out}/{m}_4tap.json"))["spheres"]
+    nrm = json.load(open(f"{out}/{m}_n.json"))["spheres"]
+    def by_r(sp, mat):
+        return {round(s["roughness"], 1): s for s in sp if s["material"] == mat}
+    rs = [0.2, 0.4, 0.6, 0.8, 1.0]
+    peers = [by_r(looks[k], "metal") for k in ("karis", "filament", "frostbite", "hdrp")]
+    for name, sp in (("fitted, 1 tap", looks["fitted"]), ("fitted, 2 taps", two), ("fitted, 4 taps", four)):
+        c = by_r(sp, "metal")
+        print(f"| {m} | metal | {name} | " + " | ".join(
+            f"{c[r]['rel_l1'] / min(p[r]['rel_l1'] for p in peers):.2f} ({c[r]['rel_mean']:+.3f})" for r in rs) + " |")
+    speers = [by_r(looks["karis"], "sheen"), by_r(nrm, "sheen")]
+    for name, sp in (("fitted, 1 tap", looks["fitted"]), ("fitted, 2 taps", two)):
+        c = by_r(sp, "sheen")
+        print(f"| {m} | sheen | {name} | " + " | ".join(
+            f"{c[r]['rel_l1'] / min(p[r]['rel_l1'] for p in speers):.2f} ({c[r]['rel_mean']:+.3f})" for r in rs) + " |")
 PY
