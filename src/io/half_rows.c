@@ -10,6 +10,7 @@
 #include "io/pixel.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
 #include <immintrin.h>
 #define F16C __attribute__((target("f16c,avx")))
 
@@ -31,9 +32,17 @@ F16C static void to_floats_f16c(const unsigned char *in, float *out, size_t n)
         out[i] = ss_half_to_float((uint16_t)ss_get_u16(in + 2 * i));
 }
 
+/* CPUID leaf 1: F16C (ECX bit 29) and AVX (bit 28), with the OS saving the YMM state (OSXSAVE,
+ * bit 27, and XCR0 bits 1-2). Read directly: clang's __builtin_cpu_supports has no "f16c". */
 static int have_f16c(void)
 {
-    return __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+    unsigned a, b, c, d;
+    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 29)) || !(c & (1u << 28)) || !(c & (1u << 27)))
+        return 0;
+    unsigned lo, hi;
+    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    (void)hi;
+    return (lo & 6u) == 6u;
 }
 #else
 static int have_f16c(void)
