@@ -62,17 +62,28 @@ static inline float ss_bf16_lo(uint32_t w)
  * alone is texel_sum.h's (m / 4) Lap W; the rest is there because the radial and the tangential
  * curvature of a zonal kernel differ (W_rr - W_tt = 4 e (1 - e/4) W_ee) and a node's flux need
  * not spread evenly. In double, for the tables; the gathers have the float forms. */
-static inline double ss_fast_node_weight(float k1, const double d[3], const uint32_t *n)
+/* A node's second-order terms seen from d: e = |d - centroid|^2, its flux second moment m and
+ * q = m e (1 - e/4) / 2 + (d.a)^2 - (d.g)^2 (the tensor's traceless part, a and g = centroid x
+ * a), so that W + m c W_e + 2 q W_ee is the node's weight for a kernel W(e). */
+static inline void ss_fast_node_terms(const double d[3], const uint32_t *n, double *e, double *m, double *q)
 {
     float v[6];
     memcpy(v, n, sizeof v);
-    double r[3] = {d[0] - v[3], d[1] - v[4], d[2] - v[5]}, e = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    double m = ss_bf16_hi(n[6]), a[3] = {ss_bf16_lo(n[6]), ss_bf16_hi(n[7]), ss_bf16_lo(n[7])};
+    double r[3] = {d[0] - v[3], d[1] - v[4], d[2] - v[5]};
+    *e = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    *m = ss_bf16_hi(n[6]);
+    double a[3] = {ss_bf16_lo(n[6]), ss_bf16_hi(n[7]), ss_bf16_lo(n[7])};
     double g[3] = {v[4] * a[2] - v[5] * a[1], v[5] * a[0] - v[3] * a[2], v[3] * a[1] - v[4] * a[0]};
     double da = r[0] * a[0] + r[1] * a[1] + r[2] * a[2], dg = r[0] * g[0] + r[1] * g[1] + r[2] * g[2];
+    *q = 0.5 * *m * *e * (1.0 - 0.25 * *e) + da * da - dg * dg;
+}
+
+static inline double ss_fast_node_weight(float k1, const double d[3], const uint32_t *n)
+{
+    double e, m, q;
+    ss_fast_node_terms(d, n, &e, &m, &q);
     double c = 1.0 - 0.5 * e, iu = 1.0 / (1.0 + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
     double we = -0.5 * iu2 - 2.0 * k1 * c * iu3, wee = 2.0 * k1 * iu3 + 6.0 * (double)k1 * k1 * c * iu2 * iu2;
-    double q = 0.5 * m * e * (1.0 - 0.25 * e) + da * da - dg * dg;
     double w = c * iu2 + m * c * we + 2.0 * q * wee;
     return c > 0 && w > 0 ? w : 0.0;
 }
@@ -100,15 +111,10 @@ static inline void ss_fast_hdrp_kernel(float k1, float k2, double e, double *w, 
 
 static inline double ss_fast_node_weight_hdrp(float k1, float k2, const double d[3], const uint32_t *n)
 {
-    float v[6];
-    memcpy(v, n, sizeof v);
-    double r[3] = {d[0] - v[3], d[1] - v[4], d[2] - v[5]}, e = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    double m = ss_bf16_hi(n[6]), a[3] = {ss_bf16_lo(n[6]), ss_bf16_hi(n[7]), ss_bf16_lo(n[7])};
-    double gt[3] = {v[4] * a[2] - v[5] * a[1], v[5] * a[0] - v[3] * a[2], v[3] * a[1] - v[4] * a[0]};
-    double da = r[0] * a[0] + r[1] * a[1] + r[2] * a[2], dg = r[0] * gt[0] + r[1] * gt[1] + r[2] * gt[2];
-    double c = 1.0 - 0.5 * e, w, we, wee;
+    double e, m, q, w, we, wee;
+    ss_fast_node_terms(d, n, &e, &m, &q);
+    double c = 1.0 - 0.5 * e;
     ss_fast_hdrp_kernel(k1, k2, e, &w, &we, &wee);
-    double q = 0.5 * m * e * (1.0 - 0.25 * e) + da * da - dg * dg;
     w += m * c * we + 2.0 * q * wee;
     return c > 0 && w > 0 ? w : 0.0;
 }
