@@ -36,19 +36,24 @@ CMGEN=$(command -v cmgen || true)
 mkdir -p "$WORK"
 export SPLITSUM_CACHE_DIR="$WORK/cache"
 
-now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
+# The time in microseconds from bash's own clock (bash 5's EPOCHREALTIME): no fork. `$(date ...)`
+# in a subshell had cost ~8 ms per reading on this VM, 16 ms per timed run.
+now_us() { REPLY=${EPOCHREALTIME/[.,]/}; }
+now_ms() { now_us; echo $((REPLY / 1000)); }
 # best_ms CMD...: best wall time of REPS runs, in ms
 best_ms() {
-    local best= t0 t1 d i
+    local best= t0 d i
     for ((i = 0; i < REPS; i++)); do
-        t0=$(now_ms); "$@" >/dev/null 2>&1 || { echo "fail"; return; }; t1=$(now_ms)
-        d=$((t1 - t0)); [ -z "$best" ] || [ "$d" -lt "$best" ] && best=$d
+        now_us; t0=$REPLY
+        "$@" >/dev/null 2>&1 || { echo "fail"; return; }
+        now_us; d=$(((REPLY - t0 + 500) / 1000))
+        [ -z "$best" ] || [ "$d" -lt "$best" ] && best=$d
     done
     echo "$best"
 }
 
 echo "# splitsum CLI targets: $(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
-echo "map: $MAP; threads $THREADS; best of $REPS; cmgen: ${CMGEN:-absent}"
+echo "map: $MAP; threads $THREADS; best of $REPS; cmgen: ${CMGEN:-absent}; /bin/true takes $(best_ms /bin/true) ms"
 "$S" convert "$MAP" --size 128 -o "$WORK/src128.ktx2" --quiet || exit 1
 
 "$S" prefilter "$WORK/src128.ktx2" -o "$WORK/a.ktx2" --threads "$THREADS" --quiet # fills the cache
