@@ -2,7 +2,7 @@
  * float, and for floats every value of the half range at and around each rounding boundary
  * (each half, the midpoints to its neighbours, one float ulp either side), plus a random
  * sample. The F16C path and the portable one must give the same bits; where the CPU has no
- * F16C both calls take the portable code and the test still checks that. */
+ * F16C both calls take the portable code (the test says so). */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -33,8 +33,11 @@ int main(void)
     float *fv = malloc(sizeof(float) * N), *fp = malloc(sizeof(float) * N), *in = malloc(sizeof(float) * 8 * N);
     for (uint32_t i = 0; i < N; i++)
         ss_put_u16(h + 2 * i, i);
-    ss_halves_to_floats(h, fv, N, 0);
-    ss_halves_to_floats(h, fp, N, 1);
+    int hw = ss_have_f16c();
+    if (!hw)
+        printf("test_half_rows: no F16C on this CPU: the portable code against itself\n");
+    ss_halves_to_floats(h, fv, N, hw);
+    ss_halves_to_floats(h, fp, N, 0);
     int bad = 0;
     for (uint32_t i = 0; i < N; i++) {
         float ref = ss_half_to_float((uint16_t)i);
@@ -64,8 +67,8 @@ int main(void)
             continue;
         in[n++] = (seed >> 31) ? -f : f;
     }
-    ss_floats_to_halves(in, hv, n, 0);
-    ss_floats_to_halves(in, hp, n, 1);
+    ss_floats_to_halves(in, hv, n, hw);
+    ss_floats_to_halves(in, hp, n, 0);
     bad = 0;
     for (size_t i = 0; i < n; i++) {
         uint32_t ref = ss_float_to_half(in[i]);

@@ -1,5 +1,5 @@
-/* Half <-> float for whole rows of texels: the KTX2 / DDS / EXR writers and readers spend most
- * of a small file's time here. On x86-64 with F16C (VCVTPS2PH / VCVTPH2PS, chosen at run time)
+/* Half <-> float for whole rows of texels: the KTX2 and DDS writers and readers spend most of a
+ * small file's time here. On x86-64 with F16C (VCVTPS2PH / VCVTPH2PS, chosen at run time)
  * eight values per instruction, else half.c's per-value conversion. Both round to nearest even,
  * so finite values give the same bits either way (test_half_rows checks every half and the
  * float boundaries); a NaN stays a NaN (the hardware sets the quiet bit of a signalling one). */
@@ -34,7 +34,7 @@ F16C static void to_floats_f16c(const unsigned char *in, float *out, size_t n)
 
 /* CPUID leaf 1: F16C (ECX bit 29) and AVX (bit 28), with the OS saving the YMM state (OSXSAVE,
  * bit 27, and XCR0 bits 1-2). Read directly: clang's __builtin_cpu_supports has no "f16c". */
-static int have_f16c(void)
+int ss_have_f16c(void)
 {
     unsigned a, b, c, d;
     if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 29)) || !(c & (1u << 28)) || !(c & (1u << 27)))
@@ -45,7 +45,7 @@ static int have_f16c(void)
     return (lo & 6u) == 6u;
 }
 #else
-static int have_f16c(void)
+int ss_have_f16c(void)
 {
     return 0;
 }
@@ -53,9 +53,9 @@ static int have_f16c(void)
 #define to_floats_f16c(in, out, n) ((void)0)
 #endif
 
-void ss_floats_to_halves(const float *in, unsigned char *out, size_t n, int portable)
+void ss_floats_to_halves(const float *in, unsigned char *out, size_t n, int f16c)
 {
-    if (!portable && have_f16c()) {
+    if (f16c) {
         to_halves_f16c(in, out, n);
         return;
     }
@@ -63,9 +63,9 @@ void ss_floats_to_halves(const float *in, unsigned char *out, size_t n, int port
         ss_put_u16(out + 2 * i, ss_float_to_half(in[i]));
 }
 
-void ss_halves_to_floats(const unsigned char *in, float *out, size_t n, int portable)
+void ss_halves_to_floats(const unsigned char *in, float *out, size_t n, int f16c)
 {
-    if (!portable && have_f16c()) {
+    if (f16c) {
         to_floats_f16c(in, out, n);
         return;
     }

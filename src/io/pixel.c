@@ -158,11 +158,12 @@ void ss_pack_texels(ss_pixel_format fmt, const float *src, int channels, size_t 
     if (fmt == SS_PIXEL_RGBA16F && channels == 4) { /* the common case, in rows */
         enum { ROW = 256 };
         float row[4 * ROW];
+        int f16c = ss_have_f16c();
         for (size_t i = 0; i < n; i += ROW) {
             size_t m = n - i < ROW ? n - i : ROW;
             for (size_t k = 0; k < 4 * m; k++)
                 row[k] = clean(src[4 * i + k], -hmax, hmax);
-            ss_floats_to_halves(row, out + i * bpp, 4 * m, 0);
+            ss_floats_to_halves(row, out + i * bpp, 4 * m, f16c);
         }
         return;
     }
@@ -204,7 +205,7 @@ void ss_unpack_texels(ss_pixel_format fmt, const unsigned char *src, size_t n, f
 {
     size_t bpp = ss_pixel_bytes(fmt);
     if (fmt == SS_PIXEL_RGBA16F) {
-        ss_halves_to_floats(src, rgba, 4 * n, 0);
+        ss_halves_to_floats(src, rgba, 4 * n, ss_have_f16c());
         return;
     }
     for (size_t i = 0; i < n; i++) {

@@ -22,10 +22,13 @@ void ss_pack_texels(ss_pixel_format fmt, const float *src, int channels, size_t 
 /* Unpacks n texels into RGBA floats (formats without alpha give A = 1, RG gives B = 0). */
 void ss_unpack_texels(ss_pixel_format fmt, const unsigned char *src, size_t n, float *rgba);
 
-/* n values to / from little-endian halves (round to nearest even, as ss_float_to_half), eight
- * at a time with F16C where the CPU has it; `portable` forces the per-value code (tests). */
-void ss_floats_to_halves(const float *in, unsigned char *out, size_t n, int portable);
-void ss_halves_to_floats(const unsigned char *in, float *out, size_t n, int portable);
+/* n values to / from little-endian halves (round to nearest even, as ss_float_to_half): eight at
+ * a time with F16C when f16c is nonzero, which only a caller that ss_have_f16c() answered 1 may
+ * pass (asked once per call of the packer: CPUID traps to the hypervisor on a VM), else the
+ * per-value code. */
+int ss_have_f16c(void);
+void ss_floats_to_halves(const float *in, unsigned char *out, size_t n, int f16c);
+void ss_halves_to_floats(const unsigned char *in, float *out, size_t n, int f16c);
 
 /* Little-endian helpers shared by the container writers and readers. */
 void ss_put_u16(unsigned char *p, uint32_t v);
