@@ -33,17 +33,6 @@ static int filter_equal(ss_fast_filter *a, ss_fast_filter *b, const ss_cubemap *
     return ok;
 }
 
-static long file_size(const char *path)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return -1;
-    fseek(fp, 0, SEEK_END);
-    long n = ftell(fp);
-    fclose(fp);
-    return n;
-}
-
 /* XORs one byte of the file at offset `at` with x. */
 static void poke(const char *path, long at, unsigned char x)
 {
@@ -110,7 +99,7 @@ int main(void)
     read = NULL;
 
     /* Every damage is refused, with a message that says which. */
-    long n = file_size(path);
+    long n = test_file_size(path);
     CHECK(n > 4096);
     copy_file(path, bad, n / 2);
     load_code(&d, bad, "truncated");
@@ -162,7 +151,7 @@ int main(void)
     ss_fast_filter_destroy(c1);
     ss_fast_filter_destroy(c2);
     c1 = c2 = NULL;
-    poke(cached, file_size(cached) - 9, 0x40);
+    poke(cached, test_file_size(cached) - 9, 0x40);
     CHECK(ss_fast_filter_create_cached(&d, dir, &c3, &r, warning, sizeof warning, &err) == SS_OK);
     CHECK_MSG(r == SS_FAST_CACHE_REBUILT && strstr(warning, "rebuilt"), "result %d, warning '%s'", (int)r, warning);
     if (built && c3)

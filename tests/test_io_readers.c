@@ -87,17 +87,6 @@ static int write_exr(const char *path, int w, int h, const char *names, exr_pixe
     return rv != EXR_ERR_SUCCESS;
 }
 
-static long file_size(const char *p)
-{
-    FILE *f = fopen(p, "rb");
-    if (!f)
-        return -1;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fclose(f);
-    return n;
-}
-
 static void write_bytes(const char *path, const unsigned char *b, size_t n)
 {
     FILE *f = fopen(path, "wb");
@@ -193,7 +182,7 @@ static void test_broken_files(void)
     for (int r = 0; r < 2; r++) {
         if (!test_data_path(real[r], src, sizeof src))
             continue;
-        long n = file_size(src);
+        long n = test_file_size(src);
         long cuts[] = {3, 8, 40, 300, 2000, n / 2, n - 10};
         for (size_t c = 0; c < sizeof cuts / sizeof cuts[0]; c++) {
             test_tmp_path(r == 0 ? "trunc.exr" : "trunc.hdr", p, sizeof p);
@@ -578,7 +567,7 @@ static void test_magic_not_extension(void)
     if (!test_data_path("env/rgbe/pmndrs_studio_512.hdr", src, sizeof src))
         return;
     test_tmp_path("really_hdr.exr", p, sizeof p);
-    truncate_copy(src, p, file_size(src));
+    truncate_copy(src, p, test_file_size(src));
     ss_image img;
     ss_load_report rep;
     ss_error err;

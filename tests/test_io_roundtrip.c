@@ -49,12 +49,6 @@ static int file_exists(const char *p)
     return stat(p, &st) == 0;
 }
 
-static long file_size(const char *p)
-{
-    struct stat st;
-    return stat(p, &st) == 0 ? (long)st.st_size : -1;
-}
-
 /* Counts "<name>.tmp-" leftovers in the scratch folder. */
 static int temp_leftovers(const char *name)
 {
@@ -227,7 +221,7 @@ static void test_dds(void)
         so.pixel = cases[c].pixel;
         CHECK_MSG(ss_save_cubemap(path, &cm, &so, &err) == SS_OK, "%s", err.message);
         /* 148-byte header, then 6 faces x (64 + 16 + 4 + 1) texels */
-        CHECK(file_size(path) == 148 + 6 * 85 * (long)(c == 0 ? 16 : 8));
+        CHECK(test_file_size(path) == 148 + 6 * 85 * (long)(c == 0 ? 16 : 8));
         ss_cubemap back;
         ss_status st = ss_read_dds(path, NULL, 1, &back, &err);
         CHECK_MSG(st == SS_OK, "%s", err.message);
@@ -238,7 +232,7 @@ static void test_dds(void)
         }
         /* Truncated copies are rejected, never crash. */
         FILE *fp = fopen(path, "rb");
-        long n = file_size(path);
+        long n = test_file_size(path);
         unsigned char *bytes = malloc((size_t)n);
         CHECK(fp && fread(bytes, 1, (size_t)n, fp) == (size_t)n);
         if (fp)
@@ -260,7 +254,7 @@ static void test_dds(void)
 
 static unsigned char *slurp(const char *path, long *n)
 {
-    *n = file_size(path);
+    *n = test_file_size(path);
     FILE *fp = fopen(path, "rb");
     if (!fp || *n < 0)
         return NULL;

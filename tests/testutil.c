@@ -63,3 +63,9 @@ unsigned char *test_read_file(const char *path, size_t *n)
     fclose(fp);
     return buf;
 }
+
+long test_file_size(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (long)st.st_size : -1;
+}

@@ -39,6 +39,8 @@ const char *test_data_path(const char *rel, char *buf, size_t n);
 /* The whole file, malloc'd (free it) with a NUL after its bytes; *n its size, 0 when it could not
  * be read whole. NULL when it cannot be opened. */
 unsigned char *test_read_file(const char *path, size_t *n);
+/* The file's size in bytes, -1 when it cannot be stat'ed. */
+long test_file_size(const char *path);
 /* A path in the build's scratch folder. */
 const char *test_tmp_path(const char *name, char *buf, size_t n);
 int test_finish(const char *name);
