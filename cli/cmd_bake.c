@@ -281,9 +281,6 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
     ss_sh sh;
     ss_sh_meta shm = {.irradiance = 1, .window = SS_SH_WINDOW_AUTO};
 
-    /* From here a SIGINT / SIGTERM cancels (the filters poll it; a load in progress finishes
-     * first) instead of killing. */
-    cli_signals_install();
     /* 1. source */
     progress_phase(&pg, 0, in ? "load" : "built-in sky");
     if (in) {
@@ -570,9 +567,17 @@ int cmd_bake(int argc, char **argv)
             return CLI_USAGE;
         }
     }
+    /* From here a SIGINT / SIGTERM cancels (the filters poll it; a load in progress finishes
+     * first) instead of killing: installed once for every probe, so that a signal between two
+     * probes is not cleared by the next one's set-up. */
+    cli_signals_install();
     ss_fast_filter *ctx[3] = {NULL, NULL, NULL};
     int rc = CLI_OK;
     for (int k = 0; k < (nin ? nin : 1) && rc == CLI_OK; k++) {
+        if (cli_interrupted()) { /* between two probes: the next is not started */
+            rc = cli_exit_interrupted();
+            break;
+        }
         if (sub && !a.quiet)
             fprintf(stderr, "bake: %s -> %s\n", ins[k], sub[k]);
         rc = bake_one(&a, nin ? ins[k] : NULL, sub ? sub[k] : dir, ctx);
