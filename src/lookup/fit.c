@@ -437,12 +437,27 @@ static void sort_four(double *q)
     }
 }
 
+/* One start point qs (clamped to z's box here) searched with z's initial steps; q and *best
+ * take the result when it beats *best. */
+static void search_from(const problem *pb, const search *z, double *qs, double *best, double *q)
+{
+    double h[LK_MAX_DIMS];
+    for (int k = 0; k < z->dims; k++)
+        qs[k] = clampd(qs[k], z->lo[k], z->hi[k]);
+    initial_steps(pb, z, 0, h);
+    double j = compass(z, qs, h);
+    if (j < *best) {
+        *best = j;
+        memcpy(q, qs, (size_t)z->dims * sizeof *q);
+    }
+}
+
 /* The sheen's two kernels from its 1-tap optimum q = (phi, r_lod): the Charlie tap alone (a = 1,
  * exactly the 1-tap error) or blended half and half with a GGX tap at R, level r; searched from
  * `fresh` of these (1: both, the better kept; 0: only the blend, kept if clearly better than q). */
 static void sheen_two_kernels(const problem *pb, const search *z, int fresh, double *q)
 {
-    double best = fresh ? INFINITY : 0.98 * plain(z, q), qs[LK_MAX_DIMS], h[LK_MAX_DIMS];
+    double best = fresh ? INFINITY : 0.98 * plain(z, q), qs[LK_MAX_DIMS];
     search zs = *z;
     zs.prox = 0.0;
     for (int st = fresh ? 0 : 1; st < 2; st++) {
@@ -451,14 +466,7 @@ static void sheen_two_kernels(const problem *pb, const search *z, int fresh, dou
         qs[2] = st ? pb->theta : q[0];
         qs[3] = st ? pb->r : q[1];
         qs[4] = st ? 0.5 : 1.0;
-        for (int k = 0; k < zs.dims; k++)
-            qs[k] = clampd(qs[k], zs.lo[k], zs.hi[k]);
-        initial_steps(pb, &zs, 0, h);
-        double j = compass(&zs, qs, h);
-        if (j < best) {
-            best = j;
-            memcpy(q, qs, (size_t)zs.dims * sizeof *q);
-        }
+        search_from(pb, &zs, qs, &best, q);
     }
 }
 
@@ -517,14 +525,7 @@ static void solve(const problem *pb, int taps, int start, double *p, lk_cell *ou
             memcpy(two, q, sizeof two);
             for (int s = 0; s < 3; s++) { /* spreads 0, 1/16 and 1/8 of the angle range */
                 split_two_to_four(two, (pb->hi - pb->lo) * (s == 0 ? 0.0 : s == 1 ? 0.0625 : 0.125), qs);
-                for (int k = 0; k < z.dims; k++)
-                    qs[k] = clampd(qs[k], z.lo[k], z.hi[k]);
-                initial_steps(pb, &z, 0, h);
-                double j = compass(&z, qs, h);
-                if (j < best) {
-                    best = j;
-                    memcpy(q, qs, sizeof qs);
-                }
+                search_from(pb, &z, qs, &best, q);
             }
         }
     }
