@@ -104,7 +104,7 @@ int main(int argc, char **argv)
 {
     if (argc < 2) {
         fprintf(stderr, "usage: %s MAP [--size N] [--threads T] [--tolerance EPS] [--face-size F] "
-                        "[--lobe NAME] [--cache DIR]\n", argv[0]);
+                        "[--lobe NAME] [--weight karis|hdrp] [--cache DIR]\n", argv[0]);
         return 2;
     }
     const char *map = argv[1], *cache_dir = "/tmp";
@@ -136,7 +136,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--method"))
             opt.method = (ss_method)ss_parse_method(argv[i + 1]);
         else if (!strcmp(argv[i], "--weight"))
-            opt.weight = !strcmp(argv[i + 1], "hdrp") ? SS_WEIGHT_HDRP : SS_WEIGHT_KARIS;
+            opt.weight = (ss_weight)ss_parse_weight(argv[i + 1]);
         else if (!strcmp(argv[i], "--reps"))
             reps = atoi(argv[i + 1]) > 0 ? atoi(argv[i + 1]) : 1;
         else if (!strcmp(argv[i], "--cache"))
