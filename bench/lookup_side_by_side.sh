@@ -11,19 +11,9 @@ build=${1:-build}
 out=${2:-lookup_bench}
 samples=${SAMPLES:-1024}
 size=${SIZE:-384}
-data="$(dirname "$0")/../../shared/data/env/piz_half"
 cli="$build/splitsum"
-mkdir -p "$out"
-maps=(builtin)
-for m in blender_sunrise_1k blender_studio_1k blender_forest_1k pmndrs_studio_512; do
-  [ -f "$data/$m.exr" ] && maps+=("$m")
-done
-[ ${#maps[@]} -gt 1 ] || echo "note: $data not found, the built-in sky only" >&2
+mapfile -t maps < <("$(dirname "$0")/bake_maps.sh" "$build" "$out")
 for m in "${maps[@]}"; do
-  src=builtin:sky
-  [ "$m" = builtin ] || src="$data/$m.exr"
-  # 256, or the source's own face size when it is smaller (pmndrs_studio_512: 128)
-  "$cli" bake "$src" -o "$out/$m" --size 256 --quiet > /dev/null 2>&1 || "$cli" bake "$src" -o "$out/$m" --size 128 --quiet > /dev/null
   "$cli" render "$out/$m" -o "$out/$m.png" --json "$out/$m.json" --size "$size" --samples "$samples" \
     --lookup karis,filament,frostbite,hdrp,fitted > "$out/$m.txt"
   "$cli" render "$out/$m" -o "$out/${m}_n.png" --json "$out/${m}_n.json" --size "$size" --samples "$samples" \

@@ -34,6 +34,10 @@ static void render_usage(FILE *out)
             "  --taps K            the fitted lookup's variant: 1 (default), 2 or 4 LD fetches per lobe\n"
             "                      (4: GGX; the sheen then reads its 2 taps)\n"
             "  --dominant-direction  the same as --lookup filament (not with --lookup)\n"
+            "  --oracle-bins N     also the 1-tap floor: per metal and sheen sphere and per n.v bin (N\n"
+            "                      bins, at most 128), the one fetch in the plane of incidence that fits\n"
+            "                      this truth best; no 1-tap table can do better (a measurement, not\n"
+            "                      a lookup)\n"
             "  --sheen-at-normal   the peers' Charlie fetch at n instead of R (the Khronos viewer's)\n"
             "  --diffuse sh|cube   dielectric diffuse from the L2 SH (default) or the Lambert cube\n"
             "  --exposure EV       exposure in stops (default 0)\n"
@@ -143,10 +147,37 @@ static int write_json(const char *path, const char *in, const ss_render_set *set
                     l ? "    " : "", ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1, s->rel_mean,
                     s->truth_noise, k + 1 < res->spheres ? "," : "");
         }
+        const char *more = res->oracle.bins > 0 ? "," : "";
         if (l == 0)
-            fprintf(fp, "  ]%s\n", res->lookups > 1 ? "," : "");
+            fprintf(fp, "  ]%s\n", res->lookups > 1 ? "," : more);
+        else if (l + 1 < res->lookups)
+            fprintf(fp, "    ]},\n");
         else
-            fprintf(fp, "    ]}%s\n", l + 1 < res->lookups ? "," : "\n  ]");
+            fprintf(fp, "    ]}\n  ]%s\n", more);
+    }
+    if (res->oracle.bins > 0) {
+        /* the floor's errors and, per sphere, its fetch per n.v bin (s: fraction of the angle from
+         * n to R, negative towards the view; lod: level of the cube the material reads) */
+        fprintf(fp, "  \"oracle\": {\"bins\": %d, \"spheres\": [\n", res->oracle.bins);
+        int first = 1;
+        for (int k = 0; k < res->spheres; k++) {
+            const ss_render_sphere *s = &res->oracle.sphere[k];
+            const ss_render_oracle_sphere *o = &res->oracle.fit[k];
+            if (s->material == SS_RENDER_DIELECTRIC)
+                continue;
+            fprintf(fp, "%s    {\"material\": \"%s\", \"roughness\": %.4f, \"pixels\": %lld, \"rel_l1\": %.6f, "
+                        "\"rel_mean\": %.6f, \"truth_noise\": %.6f,\n      \"s\": [",
+                    first ? "" : ",\n", ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1,
+                    s->rel_mean, s->truth_noise);
+            for (int b = 0; b < res->oracle.bins; b++)
+                fprintf(fp, isnan(o->s[b]) ? "%snull" : "%s%.4f", b ? ", " : "", o->s[b]);
+            fprintf(fp, "],\n      \"lod\": [");
+            for (int b = 0; b < res->oracle.bins; b++)
+                fprintf(fp, isnan(o->lod[b]) ? "%snull" : "%s%.4f", b ? ", " : "", o->lod[b]);
+            fprintf(fp, "]}");
+            first = 0;
+        }
+        fprintf(fp, "\n  ]}\n");
     }
     fprintf(fp, "}\n");
     int bad = ferror(fp);
@@ -219,6 +250,9 @@ int cmd_render(int argc, char **argv)
                 cli_error("--lookup: '%s' is not a comma list of distinct karis, filament, frostbite, hdrp, fitted", v);
                 return CLI_USAGE;
             }
+        } else if ((r = cli_opt(argc, argv, &i, "--oracle-bins", &v)) != 0) {
+            if (r < 0 || !cli_int("--oracle-bins", v, 1, SS_RENDER_ORACLE_MAX_BINS, &ro.oracle_bins))
+                return CLI_USAGE;
         } else if ((r = cli_opt(argc, argv, &i, "--taps", &v)) != 0) {
             if (r < 0 || !cli_int("--taps", v, 1, SS_LOOKUP_MAX_TAPS, &ro.taps))
                 return CLI_USAGE;
@@ -333,6 +367,19 @@ int cmd_render(int argc, char **argv)
                 }
                 printf("\n");
             }
+        }
+    }
+    if (res.oracle.bins > 0) {
+        printf("1-tap floor (oracle, %d n.v bins): rel_l1 / rel_mean\n", res.oracle.bins);
+        for (int r = 0; r < res.rows; r++) {
+            if (res.oracle.sphere[r * res.cols].material == SS_RENDER_DIELECTRIC)
+                continue;
+            printf("%-11s", ss_render_material_name(res.oracle.sphere[r * res.cols].material));
+            for (int c = 0; c < res.cols; c++) {
+                const ss_render_sphere *sp = &res.oracle.sphere[r * res.cols + c];
+                printf(" %.4f/%+.4f", sp->rel_l1, sp->rel_mean);
+            }
+            printf("\n");
         }
     }
     printf("time: %.2f s\n", secs);

@@ -84,9 +84,10 @@ static void fill_constant(ss_cubemap *cm, float value)
         cm->level[0][4 * i] = cm->level[0][4 * i + 1] = cm->level[0][4 * i + 2] = value;
 }
 
-/* Renders `materials` on env with the given lookups (all five when count is 0) and taps. */
+/* Renders `materials` on env with the given lookups (all five when count is 0) and taps, and the
+ * 1-tap floor over `oracle_bins` n.v bins (0: none). */
 static int render_lookups(const ss_cubemap *env, int size, int samples, unsigned materials, int count,
-                          ss_lookup only, int taps, ss_render_result *res)
+                          ss_lookup only, int taps, int oracle_bins, ss_render_result *res)
 {
     ss_error err;
     ss_error_clear(&err);
@@ -101,6 +102,7 @@ static int render_lookups(const ss_cubemap *env, int size, int samples, unsigned
     ro.samples = samples;
     ro.materials = materials;
     ro.taps = taps;
+    ro.oracle_bins = oracle_bins;
     ro.lookups = count ? count : SS_LOOKUP_COUNT;
     for (int k = 0; k < ro.lookups; k++)
         ro.lookup[k] = count ? only : (ss_lookup)k;
@@ -113,12 +115,12 @@ static int render_lookups(const ss_cubemap *env, int size, int samples, unsigned
 
 static int render_all(const ss_cubemap *env, int size, int samples, unsigned materials, ss_render_result *res)
 {
-    return render_lookups(env, size, samples, materials, 0, SS_LOOKUP_KARIS, 1, res);
+    return render_lookups(env, size, samples, materials, 0, SS_LOOKUP_KARIS, 1, 32, res);
 }
 
 static int render_fitted(const ss_cubemap *env, int size, int samples, int taps, ss_render_result *res)
 {
-    return render_lookups(env, size, samples, SS_RENDER_METAL | SS_RENDER_SHEEN, 1, SS_LOOKUP_FITTED, taps, res);
+    return render_lookups(env, size, samples, SS_RENDER_METAL | SS_RENDER_SHEEN, 1, SS_LOOKUP_FITTED, taps, 0, res);
 }
 
 /* Sum of rel_l1 over the spheres of `material` with r >= r_min of a one-lookup result. */
@@ -151,6 +153,8 @@ static void test_furnace(int small)
         for (int s = 0; s < res.spheres; s++)
             CHECK_MSG(fabs(res.sphere[k][s].rel_mean - res.sphere[0][s].rel_mean) < 1e-6, "%s sphere %d",
                       ss_lookup_name(res.lookup[k]), s);
+    for (int s = 0; s < res.spheres; s++) /* the 1-tap floor: any fetch of a constant is the constant */
+        CHECK_MSG(fabs(res.oracle.sphere[s].rel_mean - res.sphere[0][s].rel_mean) < 1e-6, "oracle sphere %d", s);
     for (int s = 0; s < res.spheres; s++) {
         const ss_render_sphere *sp = &res.sphere[SS_LOOKUP_FITTED][s];
         if (sp->material == SS_RENDER_SHEEN && sp->roughness == 0.0)
@@ -210,6 +214,18 @@ static void test_beats_peers(int small)
             if (sp->roughness >= (row ? 0.35 : 0.55))
                 l1[res.lookup[k]][row] += sp->rel_l1;
         }
+    /* the 1-tap floor is below every lookup whose fetch it contains, on every sphere: karis
+     * exactly (its fetch is one of the searched starts); the others vary within a bin, so within
+     * a margin */
+    for (int s = 0; s < res.spheres; s++) {
+        const ss_render_sphere *o = &res.oracle.sphere[s];
+        CHECK_MSG(o->rel_l1 <= res.sphere[SS_LOOKUP_KARIS][s].rel_l1 + 1e-5, "oracle %s r=%.2f: %.5f, karis %.5f",
+                  ss_render_material_name(o->material), o->roughness, o->rel_l1, res.sphere[SS_LOOKUP_KARIS][s].rel_l1);
+        for (int k = 1; k < res.lookups; k++)
+            CHECK_MSG(o->rel_l1 <= 1.05 * res.sphere[k][s].rel_l1 + 1e-3, "oracle %s r=%.2f: %.5f, %s %.5f",
+                      ss_render_material_name(o->material), o->roughness, o->rel_l1, ss_lookup_name(res.lookup[k]),
+                      res.sphere[k][s].rel_l1);
+    }
     printf("sum of rel_l1 (metal r >= 0.6 | sheen r >= 0.4):");
     for (int k = 0; k < SS_LOOKUP_COUNT; k++)
         printf(" %s %.3f | %.3f", ss_lookup_name((ss_lookup)k), l1[k][0], l1[k][1]);

@@ -17,7 +17,7 @@ size=96 samples=64 env=32 lut=32
 [ "${SS_SANITIZED:-0}" = 1 ] && size=48 samples=16 env=16 lut=16
 
 "$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/a.png" --json "$out/a.json" --size $size --samples $samples \
-    --threads 1 > "$out/a.log" 2>&1
+    --oracle-bins 16 --threads 1 > "$out/a.log" 2>&1
 rc=$?
 check "[ $rc -eq 0 ]"
 [ $rc -eq 0 ] || cat "$out/a.log"
@@ -45,10 +45,17 @@ else:                     # white furnace: split-sum and truth agree in the mean
             assert abs(e["rel_mean"]) < 0.03 + 0.5 * e["truth_noise"], e  # heavy-tailed sheen noise at few samples
 PY
 check "python3 '$out/check.py' '$out/a.json' sky"
+# the 1-tap floor (--oracle-bins): metal and sheen spheres, 16 bins each, never above karis
+check "grep -q '^1-tap floor' '$out/a.log'"
+check "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); o=d[\"oracle\"]; k={(e[\"material\"],e[\"roughness\"]):e[\"rel_l1\"] for e in d[\"spheres\"]}; sys.exit(0 if o[\"bins\"]==16 and len(o[\"spheres\"])==12 and all(len(e[\"s\"])==16 and e[\"rel_l1\"]<=k[(e[\"material\"],e[\"roughness\"])]+1e-5 for e in o[\"spheres\"]) else 1)' '$out/a.json'"
+for b in 0 129; do
+  "$SPLITSUM" render builtin:sky -o "$out/bado$b.png" --oracle-bins $b > /dev/null 2>&1
+  check "[ $? -eq 2 ] && [ ! -e '$out/bado$b.png' ]"
+done
 
 # bit-identical for another thread count
 "$SPLITSUM" render builtin:sky --env-size $env --lut-size $lut -o "$out/b.png" --json "$out/b.json" --size $size --samples $samples \
-    --threads 2 > /dev/null 2>&1
+    --oracle-bins 16 --threads 2 > /dev/null 2>&1
 check "cmp -s '$out/a.png' '$out/b.png'"
 check "diff <(grep -v seconds '$out/a.json') <(grep -v seconds '$out/b.json') > /dev/null"
 

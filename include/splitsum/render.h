@@ -92,6 +92,8 @@ typedef struct ss_render_options {
     int sheen_at_normal;    /* the peers' sheen fetch: 0 at R (Khronos sample viewer, default); 1 at n */
     ss_render_diffuse diffuse; /* dielectric diffuse: SH (default) or the Lambert cube */
     int taps;               /* the fitted lookup's variant: 1 (default, 0 means 1), 2 or 4 taps */
+    int oracle_bins;        /* > 0: also the 1-tap floor (ss_render_oracle) over this many n.v bins,
+                               at most SS_RENDER_ORACLE_MAX_BINS; 0: none (default) */
     uint32_t seed;
     int threads;         /* <= 0: all CPUs */
     const ss_executor *executor;
@@ -109,6 +111,27 @@ typedef struct ss_render_sphere {
                             (mean absolute deviation), the floor under rel_l1 */
 } ss_render_sphere;
 
+#define SS_RENDER_ORACLE_MAX_BINS 128
+/* The 1-tap floor of one sphere: per n.v bin (bin b holds n.v in [b, b + 1) / bins), the fetch
+ * angle as a fraction s of the angle from n to R (negative: the view side of n) and the LD level
+ * (0 .. levels - 1 of the cube the material reads) that minimise the sphere's L1 error against
+ * the ground truth of this run (NaN for a bin without pixels). */
+typedef struct ss_render_oracle_sphere {
+    int material;
+    double roughness;
+    double s[SS_RENDER_ORACLE_MAX_BINS], lod[SS_RENDER_ORACLE_MAX_BINS];
+} ss_render_oracle_sphere;
+/* The floor under every 1-tap lookup (src/render/oracle.c): on each metal and sheen sphere, the
+ * one-fetch lookup in the plane of incidence whose direction and level depend on n.v alone,
+ * chosen to fit the ground truth of the renders it is fitted to. On those renders no table
+ * fitted elsewhere can beat it (up to the bins' resolution); it is a measurement, not a lookup
+ * a shader could use. The dielectric spheres are not searched (split and errors are lookup 0's). */
+typedef struct ss_render_oracle {
+    int bins;                 /* 0: not computed */
+    ss_image split;           /* as split[0], with the floor's fetch on the metal and sheen spheres */
+    ss_render_sphere sphere[3 * SS_RENDER_MAX_COLS];
+    ss_render_oracle_sphere fit[3 * SS_RENDER_MAX_COLS];
+} ss_render_oracle;
 typedef struct ss_render_result {
     int rows, cols, cell;
     int lookups;           /* panels: split[k] and sphere[k] are lookup[k]'s */
@@ -119,10 +142,24 @@ typedef struct ss_render_result {
     ss_image noise;        /* 1 channel: per-pixel |Y_half1 - Y_half2| / 2 of the ground truth */
     ss_render_sphere sphere[SS_RENDER_MAX_LOOKUPS][3 * SS_RENDER_MAX_COLS];
     int spheres;           /* rows * cols, row-major */
+    ss_render_oracle oracle; /* with oracle_bins > 0 */
 } ss_render_result;
 
 ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_render_result *res, ss_error *err);
 void ss_render_result_free(ss_render_result *res);
+/* The 1-tap floor over `count` renders (1 .. 32) of one layout (spheres, materials, size), each
+ * with its set: one fetch per (sphere, n.v bin) for all of them, fitted to the renders whose
+ * bit is set in fit_mask (each render's sphere weighing by its rel_l1; bias_weight > 0 adds
+ * that many times each bin's |signed error|, to find the floor of tables that keep the mean
+ * too), then applied to every
+ * render: out[m] (count entries, freed with ss_render_oracle_free) holds render m's image,
+ * errors and fetches. All bits: the floor of any one table on those renders; all but m's: how
+ * a table fitted to the others does on render m. ss_render's oracle_bins is this with one
+ * render. */
+ss_status ss_render_oracle_fit(const ss_render_set *const *sets, const ss_render_result *const *res, int count,
+                               unsigned fit_mask, int bins, double bias_weight, int threads, const ss_executor *ex,
+                               ss_render_oracle *out, ss_error *err);
+void ss_render_oracle_free(ss_render_oracle *o);
 
 /* One PNG, three panels side by side with a 4-pixel black gap: split-sum, ground truth (both
  * linear * 2^exposure, tonemapped, sRGB as ss_save_preview), and the difference: on sphere

@@ -36,18 +36,38 @@ typedef struct render_job {
     const rd_env *env;
     int row_kind[3];
     int width, height;
-    int lut_a, lut_b, lut_charlie; /* channel indices; lut_a < 0: layout stores B and A + B */
+    rd_fgd fgd;
 } render_job;
 
-static void specular_ab(const render_job *j, const float t[4], double *a, double *b)
+void rd_fgd_init(const ss_lut_options *o, rd_fgd *fgd)
 {
-    if (j->set->lut_opt.layout == SS_LUT_KARIS) {
-        *a = t[j->lut_a];
-        *b = t[j->lut_b];
-    } else { /* multiscatter and hdrp: R = B, G = A + B */
-        *b = t[0];
-        *a = t[1] - t[0];
+    fgd->a = rd_lut_channel(o, "A");
+    fgd->b = rd_lut_channel(o, "B");
+    fgd->charlie = rd_lut_channel(o, "charlie");
+}
+
+void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double r, double nv, double k[3])
+{
+    rd_material m;
+    rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
+    double nvc = nv < 1e-4 ? 1e-4 : nv > 1.0 ? 1.0 : nv;
+    float t[4];
+    rd_lut_sample(&s->lut, &s->lut_opt, nvc, r, t);
+    if (kind == SS_RENDER_SHEEN) {
+        for (int c = 0; c < 3; c++)
+            k[c] = m.sheen[c] * t[fgd->charlie];
+        return;
     }
+    double a, b;
+    if (s->lut_opt.layout == SS_LUT_KARIS) {
+        a = t[fgd->a];
+        b = t[fgd->b];
+    } else { /* multiscatter and hdrp: R = B, G = A + B */
+        b = t[0];
+        a = t[1] - t[0];
+    }
+    for (int c = 0; c < 3; c++)
+        k[c] = m.f0[c] * a + m.f90 * b;
 }
 
 /* The weighted sum of a lookup's trilinear LD fetches, each from the cube it names. */
@@ -68,43 +88,34 @@ static void ld_fetch(const ss_render_set *s, const ss_lookup_tap *tap, int taps,
 static void shade_split(const render_job *j, ss_lookup lookup, int kind, double r, const double n[3], float out[3])
 {
     const ss_render_set *s = j->set;
-    rd_material m;
-    rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
-    double nv = n[2];
     const float nf[3] = {(float)n[0], (float)n[1], (float)n[2]}, v[3] = {0.0f, 0.0f, 1.0f};
-    double nvc = nv < 1e-4 ? 1e-4 : nv > 1.0 ? 1.0 : nv;
-    float t[4], ld[4];
-    rd_lut_sample(&s->lut, &s->lut_opt, nvc, r, t);
-    double rgb[3] = {0, 0, 0};
+    float ld[4];
+    double k[3];
+    rd_split_factor(s, &j->fgd, kind, r, n[2], k);
     ss_lookup_tap tap[SS_LOOKUP_MAX_TAPS];
     int taps = j->opt->taps > 1 ? j->opt->taps : 1;
-    if (kind == SS_RENDER_SHEEN) {
-        int nt = ss_lookup_eval(lookup, SS_LOOKUP_CHARLIE, taps, nf, v, (float)r, tap);
-        if (j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
-            memcpy(tap[0].dir, nf, sizeof tap[0].dir);
-        ld_fetch(s, tap, nt, ld);
-        for (int c = 0; c < 3; c++)
-            rgb[c] = m.sheen[c] * ld[c] * t[j->lut_charlie];
-    } else {
-        int nt = ss_lookup_eval(lookup, SS_LOOKUP_GGX, taps, nf, v, (float)r, tap);
-        ld_fetch(s, tap, nt, ld);
-        double a, b;
-        specular_ab(j, t, &a, &b);
-        for (int c = 0; c < 3; c++)
-            rgb[c] = ld[c] * (m.f0[c] * a + m.f90 * b);
-        if (kind == SS_RENDER_DIELECTRIC) {
-            double e[3];
-            if (j->opt->diffuse == SS_RENDER_DIFFUSE_CUBE) {
-                float irr[4];
-                ss_cubemap_sample_bilinear(&s->lambert, 0, nf, irr);
-                for (int c = 0; c < 3; c++)
-                    e[c] = M_PI * irr[c];
-            } else {
-                ss_sh_eval(&s->sh, n, e);
-            }
+    int lobe = kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX;
+    int nt = ss_lookup_eval(lookup, (ss_lookup_lobe)lobe, taps, nf, v, (float)r, tap);
+    if (kind == SS_RENDER_SHEEN && j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
+        memcpy(tap[0].dir, nf, sizeof tap[0].dir);
+    ld_fetch(s, tap, nt, ld);
+    double rgb[3];
+    for (int c = 0; c < 3; c++)
+        rgb[c] = ld[c] * k[c];
+    if (kind == SS_RENDER_DIELECTRIC) {
+        rd_material m;
+        rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
+        double e[3];
+        if (j->opt->diffuse == SS_RENDER_DIFFUSE_CUBE) {
+            float irr[4];
+            ss_cubemap_sample_bilinear(&s->lambert, 0, nf, irr);
             for (int c = 0; c < 3; c++)
-                rgb[c] += m.albedo[c] * (e[c] > 0.0 ? e[c] : 0.0) / M_PI;
+                e[c] = M_PI * irr[c];
+        } else {
+            ss_sh_eval(&s->sh, n, e);
         }
+        for (int c = 0; c < 3; c++)
+            rgb[c] += m.albedo[c] * (e[c] > 0.0 ? e[c] : 0.0) / M_PI;
     }
     for (int c = 0; c < 3; c++)
         out[c] = (float)rgb[c];
@@ -195,20 +206,28 @@ static void shade_truth(const render_job *j, int kind, double r, const double n[
     *noise = (float)(0.5 * fabs(y0 - y1));
 }
 
+double rd_sphere_normal(const ss_render_result *res, int x, int y, double n[3])
+{
+    int cell = res->cell;
+    double cx = ((x % cell) + 0.5) / cell * 2.0 - 1.0, cy = ((y % cell) + 0.5) / cell * 2.0 - 1.0;
+    double sx = cx / RD_SPHERE_RADIUS, sy = cy / RD_SPHERE_RADIUS, q = sx * sx + sy * sy;
+    n[0] = sx;
+    n[1] = -sy;
+    n[2] = q < 1.0 ? sqrt(1.0 - q) : 0.0;
+    return (double)(x / cell) / (res->cols - 1);
+}
+
 static void render_row(void *ctx, int y)
 {
     const render_job *j = ctx;
     const ss_render_result *res = j->res;
-    int cell = res->cell;
-    int row = y / cell;
-    double cy = ((y % cell) + 0.5) / cell * 2.0 - 1.0;
+    int row = y / res->cell;
     for (int x = 0; x < j->width; x++) {
-        int col = x / cell;
-        double cx = ((x % cell) + 0.5) / cell * 2.0 - 1.0;
-        double sx = cx / RD_SPHERE_RADIUS, sy = cy / RD_SPHERE_RADIUS, q = sx * sx + sy * sy;
+        double n[3];
+        double r = rd_sphere_normal(res, x, y, n);
         size_t px = ((size_t)y * j->width + x) * 4;
         float *pt = res->truth.data + px;
-        if (q >= 1.0) { /* background: a 90-degree pinhole over the panel */
+        if (n[2] == 0.0) { /* background: a 90-degree pinhole over the panel */
             double d[3] = {(2.0 * (x + 0.5) / j->width - 1.0), -(2.0 * (y + 0.5) / j->height - 1.0) * j->height / j->width, -1.0};
             double li[3];
             radiance(&j->set->source, d, li);
@@ -219,9 +238,7 @@ static void render_row(void *ctx, int y)
                 memcpy(res->split[k].data + px, pt, 4 * sizeof *pt);
             continue;
         }
-        double n[3] = {sx, -sy, sqrt(1.0 - q)};
         int kind = j->row_kind[row];
-        double r = (double)col / (res->cols - 1);
         for (int k = 0; k < res->lookups; k++) {
             float *ps = res->split[k].data + px;
             shade_split(j, res->lookup[k], kind, r, n, ps);
@@ -238,8 +255,7 @@ static double luminance(const float *p)
     return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
 }
 
-/* The per-sphere errors of lookup l, summed in pixel order (bit-identical for any thread count). */
-static void sphere_errors(ss_render_result *res, const int row_kind[3], int l)
+void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const ss_image *split, ss_render_sphere *out)
 {
     enum { N = 3 * SS_RENDER_MAX_COLS };
     double sum_abs[N] = {0}, sum_s[N] = {0}, sum_t[N] = {0}, sum_n[N] = {0};
@@ -251,7 +267,7 @@ static void sphere_errors(ss_render_result *res, const int row_kind[3], int l)
             if (res->truth.data[i + 3] == 0.0f)
                 continue;
             int k = (y / res->cell) * res->cols + x / res->cell;
-            double ys = luminance(res->split[l].data + i), yt = luminance(res->truth.data + i);
+            double ys = luminance(split->data + i), yt = luminance(res->truth.data + i);
             sum_abs[k] += fabs(ys - yt);
             sum_s[k] += ys;
             sum_t[k] += yt;
@@ -259,7 +275,7 @@ static void sphere_errors(ss_render_result *res, const int row_kind[3], int l)
             pixels[k]++;
         }
     for (int k = 0; k < res->spheres; k++) {
-        ss_render_sphere *sp = &res->sphere[l][k];
+        ss_render_sphere *sp = &out[k];
         sp->material = row_kind[k / res->cols];
         sp->roughness = (double)(k % res->cols) / (res->cols - 1);
         sp->pixels = pixels[k];
@@ -310,11 +326,9 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
                 return ss_error_set(err, SS_ERR_INVALID_ARG, "render: lookup %s named twice", ss_lookup_name(opt->lookup[k]));
         res->lookup[k] = opt->lookup[k];
     }
-    j.lut_charlie = rd_lut_channel(&set->lut_opt, "charlie");
-    j.lut_a = rd_lut_channel(&set->lut_opt, "A");
-    j.lut_b = rd_lut_channel(&set->lut_opt, "B");
-    if (set->lut_opt.layout == SS_LUT_KARIS ? (j.lut_a < 0 || j.lut_b < 0)
-                                            : rd_lut_channel(&set->lut_opt, "A+B") != 1 || j.lut_b != 0)
+    rd_fgd_init(&set->lut_opt, &j.fgd);
+    if (set->lut_opt.layout == SS_LUT_KARIS ? (j.fgd.a < 0 || j.fgd.b < 0)
+                                            : rd_lut_channel(&set->lut_opt, "A+B") != 1 || j.fgd.b != 0)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: the FGD table has no GGX channels");
     if (set->lut.channels < ss_lut_channel_count(&set->lut_opt))
         return ss_error_set(err, SS_ERR_INVALID_ARG, "render: the FGD table has %d channels, its metadata %d",
@@ -343,7 +357,15 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
 
     res->spheres = rows * res->cols;
     for (int l = 0; l < res->lookups; l++)
-        sphere_errors(res, j.row_kind, l);
+        rd_sphere_errors(res, j.row_kind, &res->split[l], res->sphere[l]);
+    if (opt->oracle_bins > 0) {
+        const ss_render_result *one = res;
+        st = ss_render_oracle_fit(&set, &one, 1, 1u, opt->oracle_bins, 0.0, opt->threads, opt->executor, &res->oracle, err);
+        if (st != SS_OK) {
+            ss_render_result_free(res);
+            return st;
+        }
+    }
     return SS_OK;
 }
 
@@ -355,4 +377,5 @@ void ss_render_result_free(ss_render_result *res)
         ss_image_free(&res->split[k]);
     ss_image_free(&res->truth);
     ss_image_free(&res->noise);
+    ss_render_oracle_free(&res->oracle);
 }

@@ -31,6 +31,20 @@ void rd_lut_sample(const ss_image *lut, const ss_lut_options *o, double nov, dou
 /* Index of the stored channel named `name`, -1 if absent. */
 int rd_lut_channel(const ss_lut_options *o, const char *name);
 
+/* ---- the split-sum factor and the sphere grid (render.c) ---- */
+/* Where the FGD table keeps its channels. */
+typedef struct rd_fgd {
+    int a, b, charlie; /* channel indices; a < 0: the layout stores B and A + B */
+} rd_fgd;
+void rd_fgd_init(const ss_lut_options *o, rd_fgd *fgd);
+/* What multiplies LD in the split-sum shading of a metal or dielectric (f0 A + f90 B, the
+ * specular part) or sheen (colour S) pixel of roughness r at n.v, per channel. */
+void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double r, double nv, double k[3]);
+/* The normal of pixel (x, y) of a sphere (+Z towards the camera); returns the sphere's roughness. */
+double rd_sphere_normal(const ss_render_result *res, int x, int y, double n[3]);
+/* The per-sphere errors of the split-sum image `split` against the truth, summed in pixel order. */
+void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const ss_image *split, ss_render_sphere *out);
+
 /* ---- JSON scanning (bake metadata) ---- */
 /* Position just after `"key":` (and blanks) at or after `from`, within [from, end); NULL if none. */
 const char *rd_json_find(const char *from, const char *end, const char *key);
