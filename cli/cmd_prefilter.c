@@ -164,6 +164,7 @@ int cmd_prefilter(int argc, char **argv)
     ss_prefilter_options_default(&po);
     ss_load_options lo;
     ss_load_options_default(&lo);
+    lo.level0_only = 1; /* every filter reads the source's level 0 and builds what it needs itself */
     cli_apply_limits(&lo.limits);
     ss_save_options so;
     ss_save_options_default(&so);

@@ -626,6 +626,50 @@ static void test_cube_files(void)
     ss_cubemap_free(&sky);
 }
 
+/* level0_only: the same level 0 as a full load, alone (levels = 1), from a cube file, a cross
+ * and an equirect (whose texels fs - 1 - x reuse texel x's samples: both halves checked). */
+static void test_level0_only(void)
+{
+    int ew = 64, eh = 32;
+    float *img = malloc((size_t)ew * eh * 4 * sizeof(float));
+    for (int y = 0; y < eh; y++)
+        for (int x = 0; x < ew; x++) {
+            float *o = img + ((size_t)y * ew + x) * 4;
+            o[0] = 1.0f + (float)((x * 7 + y * 3) % 11);
+            o[1] = 0.5f + (float)(x % 5) * (float)y;
+            o[2] = (float)((x * x + y) % 13);
+            o[3] = 1.0f;
+        }
+    char eq[1024], cube[1024], cross[1024];
+    test_tmp_path("level0_eq.exr", eq, sizeof eq);
+    test_tmp_path("cube.ktx2", cube, sizeof cube);
+    test_tmp_path("hcross.exr", cross, sizeof cross);
+    CHECK(write_exr(eq, ew, eh, "RGB", EXR_PIXEL_FLOAT, 0, EXR_COMPRESSION_ZIP, 0, 0, img) == 0);
+    free(img);
+    const char *paths[3] = {eq, cube, cross};
+    for (int i = 0; i < 3; i++) {
+        ss_load_options opt;
+        ss_load_options_default(&opt);
+        ss_cubemap full, base;
+        ss_error err;
+        if (ss_load_environment(paths[i], &opt, &full, NULL, &err) != SS_OK) {
+            CHECK_MSG(0, "%s", err.message);
+            continue;
+        }
+        opt.level0_only = 1;
+        if (ss_load_environment(paths[i], &opt, &base, NULL, &err) != SS_OK) {
+            CHECK_MSG(0, "%s", err.message);
+            ss_cubemap_free(&full);
+            continue;
+        }
+        CHECK_MSG(base.levels == 1 && full.levels > 1 && base.size == full.size, "%s: %d levels", paths[i], base.levels);
+        CHECK_MSG(memcmp(base.level[0], full.level[0], ss_cubemap_bytes(full.size, 1)) == 0, "%s: level 0 differs",
+                  paths[i]);
+        ss_cubemap_free(&full);
+        ss_cubemap_free(&base);
+    }
+}
+
 int main(void)
 {
     test_real_files();
@@ -639,5 +683,6 @@ int main(void)
     test_faces();
     test_magic_not_extension();
     test_cube_files();
+    test_level0_only();
     return test_finish("test_io_readers");
 }

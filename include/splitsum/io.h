@@ -53,6 +53,9 @@ typedef struct ss_load_options {
                           equirect gets its detail face (ss_equirect_face_size) */
     double rotate_deg; /* equirect rotation about +Y */
     int all_levels;    /* KTX2 / DDS: load every stored level (else level 0 and rebuild mips) */
+    int level0_only;   /* 1: level 0 alone (levels = 1), no mips built, for a caller that reads
+                          level 0 only (ss_prefilter, ss_reference, the GPU filter); a face_size
+                          resample still builds its own. 0 (default): a full chain */
     ss_limits limits;
 } ss_load_options;
 

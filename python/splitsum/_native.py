@@ -36,7 +36,7 @@ class Limits(ctypes.Structure):  # ss_limits
 
 class LoadOptions(ctypes.Structure):  # ss_load_options
     _fields_ = [("layout", c_int), ("face_size", c_int), ("rotate_deg", c_double), ("all_levels", c_int),
-                ("limits", Limits)]
+                ("level0_only", c_int), ("limits", Limits)]
 
 
 class LoadReport(ctypes.Structure):  # ss_load_report

@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "core/memory.h"
+#include "io/formats.h"
 #include "splitsum/io.h"
 #include "splitsum/parallel.h"
 
@@ -56,6 +57,7 @@ typedef struct eq_job {
     int n;
     double a;        /* the rotation (radians): azimuth phi -> phi + a */
     eq_cols *col;    /* per side face (+X -X +Z -Z) and sub-sample column: the read's columns */
+    int mirror;      /* the sub-sample columns' s are exactly antisymmetric: s(c) = -s(cols - 1 - c) */
 } eq_job;
 
 /* Its vertical part, for v in [0, 1] (clamps): the two rows and the weight of the second. */
@@ -99,44 +101,85 @@ static double eq_u(double phi)
     return u < 1.0 ? u : 0.0;
 }
 
-/* Row y of all six faces. The faces share their sub-sample grid (s, t), so what depends only
- * on it is computed once per sample for all of them: the Jacobian, the polar angle of the four
- * side faces (dy = -t / |d| on each, so one vertical part of the read serves all four) and of
- * +-Y (dy = +-1 / |d|), whose azimuths are atan2(-s, +-t); a side face's azimuth, so the
- * horizontal part of its read, depends on s alone (eq_job.col). Azimuth of dir d:
- * atan2(-d_x, d_z) (io.h's mapping); a rotation by a adds a. */
-static void eq_row(void *ctx, int y)
+/* atan2, odd in y by construction (y < 0: -atan2(-y, x)), so that a mirrored sample's azimuth
+ * is exactly the negated one whatever the libm. */
+static double atan2_odd(double y, double x)
+{
+    return y < 0.0 ? -atan2(-y, x) : atan2(y, x);
+}
+
+/* What one sub-sample (s, t) shares between the six faces: the Jacobian, the vertical part of
+ * the side faces' read (dy = -t / |d| on each) and of +-Y's (dy = +-1 / |d|), and +-Y's
+ * azimuths atan2(-s, +-t). A sample at -s has the same Jacobian and vertical parts and the
+ * negated azimuths. */
+typedef struct eq_sample {
+    double wt, phi_py, phi_ny;
+    eq_rows side, py, ny;
+} eq_sample;
+
+static eq_sample eq_sample_at(const ss_image *eq, double s, double t)
+{
+    double r2 = 1.0 + s * s + t * t, r = sqrt(r2);
+    double vs = acos(fmax(-1.0, fmin(1.0, -t / r))) / M_PI, vy = acos(1.0 / r) / M_PI;
+    eq_sample q = {1.0 / (r2 * r), atan2_odd(-s, t), atan2_odd(-s, -t), eq_rows_at(eq, vs), eq_rows_at(eq, vy),
+                   eq_rows_at(eq, 1.0 - vy)};
+    return q;
+}
+
+/* Adds one sample row (sy) of texel x to its six faces' sums; mirror: the samples are those of
+ * the texel mirrored in s, read right to left with their azimuths negated. */
+static void eq_add_row(const eq_job *j, int x, const eq_sample *q, int mirror, double acc[6][3], double *wsum)
 {
     static const int side[4] = {SS_FACE_PX, SS_FACE_NX, SS_FACE_PZ, SS_FACE_NZ};
+    int n = j->n, cols = j->out->size * n;
+    for (int sx = 0; sx < n; sx++) {
+        const eq_sample *p = &q[mirror ? n - 1 - sx : sx];
+        int col = x * n + sx;
+        double sg = mirror ? -1.0 : 1.0;
+        for (int k = 0; k < 4; k++)
+            eq_bilinear_add(j->eq, j->col[k * cols + col], p->side, p->wt, acc[side[k]]);
+        eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(sg * p->phi_py + j->a)), p->py, p->wt, acc[SS_FACE_PY]);
+        eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(sg * p->phi_ny + j->a)), p->ny, p->wt, acc[SS_FACE_NY]);
+        *wsum += p->wt;
+    }
+}
+
+static void eq_store(const eq_job *j, int x, int y, double acc[6][3], double wsum)
+{
+    for (int f = 0; f < 6; f++) {
+        float *o = ss_cubemap_texel(j->out, 0, f, x, y);
+        o[0] = (float)(acc[f][0] / wsum);
+        o[1] = (float)(acc[f][1] / wsum);
+        o[2] = (float)(acc[f][2] / wsum);
+        o[3] = 1.0f;
+    }
+}
+
+/* Row y of all six faces. The faces share their sub-sample grid (s, t), so what depends only
+ * on it is computed once per sample for all of them (eq_sample); a side face's azimuth, so the
+ * horizontal part of its read, depends on s alone (eq_job.col). Where the grid's s values are
+ * exactly symmetric (eq_job.mirror: power-of-two sizes), texel fs - 1 - x reuses texel x's
+ * samples, in its own order, so the sums are the same bits. Azimuth of dir d: atan2(-d_x, d_z)
+ * (io.h's mapping); a rotation by a adds a. */
+static void eq_row(void *ctx, int y)
+{
     const eq_job *j = ctx;
-    int fs = j->out->size, n = j->n, cols = fs * n;
-    for (int x = 0; x < fs; x++) {
-        double acc[6][3] = {{0}}, wsum = 0;
+    int fs = j->out->size, n = j->n;
+    eq_sample q[SS_EQ_MAX_SUB];
+    for (int x = 0; x < (j->mirror ? (fs + 1) / 2 : fs); x++) {
+        int xm = fs - 1 - x, pair = j->mirror && xm != x;
+        double acc[6][3] = {{0}}, accm[6][3] = {{0}}, wsum = 0, wsumm = 0;
         for (int sy = 0; sy < n; sy++) {
             double t = 2.0 * (y + (sy + 0.5) / n) / fs - 1.0;
-            for (int sx = 0; sx < n; sx++) {
-                int col = x * n + sx;
-                double s = 2.0 * (x + (sx + 0.5) / n) / fs - 1.0;
-                double r2 = 1.0 + s * s + t * t, r = sqrt(r2);
-                double wt = 1.0 / (r2 * r);
-                double vs = acos(fmax(-1.0, fmin(1.0, -t / r))) / M_PI, vy = acos(1.0 / r) / M_PI;
-                eq_rows rs = eq_rows_at(j->eq, vs);
-                for (int k = 0; k < 4; k++)
-                    eq_bilinear_add(j->eq, j->col[k * cols + col], rs, wt, acc[side[k]]);
-                eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(atan2(-s, t) + j->a)), eq_rows_at(j->eq, vy), wt,
-                                acc[SS_FACE_PY]);
-                eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(atan2(-s, -t) + j->a)), eq_rows_at(j->eq, 1.0 - vy), wt,
-                                acc[SS_FACE_NY]);
-                wsum += wt;
-            }
+            for (int sx = 0; sx < n; sx++)
+                q[sx] = eq_sample_at(j->eq, 2.0 * (x + (sx + 0.5) / n) / fs - 1.0, t);
+            eq_add_row(j, x, q, 0, acc, &wsum);
+            if (pair)
+                eq_add_row(j, xm, q, 1, accm, &wsumm);
         }
-        for (int f = 0; f < 6; f++) {
-            float *o = ss_cubemap_texel(j->out, 0, f, x, y);
-            o[0] = (float)(acc[f][0] / wsum);
-            o[1] = (float)(acc[f][1] / wsum);
-            o[2] = (float)(acc[f][2] / wsum);
-            o[3] = 1.0f;
-        }
+        eq_store(j, x, y, acc, wsum);
+        if (pair)
+            eq_store(j, xm, y, accm, wsumm);
     }
 }
 
@@ -226,6 +269,12 @@ static void splat_bright(const ss_image *eq, const float *bright, ss_cubemap *ou
 ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_deg, ss_cubemap *out,
                               ss_error *err)
 {
+    return ss_equirect_to_cube_levels(eq, face_size, rotate_deg, 0, out, err);
+}
+
+ss_status ss_equirect_to_cube_levels(const ss_image *eq, int face_size, double rotate_deg, int levels, ss_cubemap *out,
+                                     ss_error *err)
+{
     memset(out, 0, sizeof *out);
     if (!eq || !eq->data || eq->width < 1 || eq->height < 1 || eq->channels < 1 || eq->channels > 4)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "equirect: invalid source image");
@@ -277,7 +326,7 @@ ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_d
         cur = tmp;
         owned = 1;
     }
-    st = ss_cubemap_alloc(out, face_size, 0, err);
+    st = ss_cubemap_alloc(out, face_size, levels, err);
     if (st != SS_OK) {
         if (owned)
             ss_image_free(&cur);
@@ -306,7 +355,14 @@ ss_status ss_equirect_to_cube(const ss_image *eq, int face_size, double rotate_d
         col[2 * cols + c] = eq_columns(&cur, eq_u(atan2(-sc, 1.0) + a));
         col[3 * cols + c] = eq_columns(&cur, eq_u(atan2(sc, -1.0) + a));
     }
-    eq_job j = {&cur, out, n, a, col};
+    int mirror = 1;
+    for (size_t c = 0; c < cols; c++) {
+        size_t m = cols - 1 - c;
+        double sc = 2.0 * ((double)(c / (size_t)n) + ((double)(c % (size_t)n) + 0.5) / n) / face_size - 1.0;
+        double sm = 2.0 * ((double)(m / (size_t)n) + ((double)(m % (size_t)n) + 0.5) / n) / face_size - 1.0;
+        mirror &= sc == -sm;
+    }
+    eq_job j = {&cur, out, n, a, col, mirror};
     ss_parallel_for(NULL, 0, face_size, eq_row, &j);
     free(col);
     if (owned)

@@ -22,6 +22,11 @@ ss_status ss_read_ktx2(const char *path, const ss_limits *lim, int all_levels, s
                        char *levels_json, size_t levels_json_size, ss_error *err);
 ss_status ss_read_dds(const char *path, const ss_limits *lim, int all_levels, ss_cubemap *out, ss_error *err);
 
+/* ---- equirect to cube (equirect.c) ---- */
+/* ss_equirect_to_cube with `levels` levels (0: the full chain), the mips built from level 0. */
+ss_status ss_equirect_to_cube_levels(const ss_image *eq, int face_size, double rotate_deg, int levels, ss_cubemap *out,
+                                     ss_error *err);
+
 /* ---- writers ---- */
 ss_status ss_write_ktx2_cube(const char *path, const ss_cubemap *cm, const ss_save_options *opt, ss_error *err);
 ss_status ss_write_ktx2_2d(const char *path, const ss_image *img, const ss_save_options *opt, ss_error *err);

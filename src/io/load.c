@@ -160,6 +160,10 @@ static ss_status finish_cube(const char *path, ss_cubemap *cm, const ss_load_opt
     }
     if (opt->all_levels)
         return SS_OK;
+    if (opt->level0_only) { /* the reader's full chain stays allocated; only level 0 is filled and shown */
+        cm->levels = 1;
+        return SS_OK;
+    }
     int full_levels = ss_full_chain_levels(cm->size);
     if (cm->levels != full_levels) {
         ss_cubemap full;
@@ -233,7 +237,7 @@ static ss_status image_to_cube(const char *path, const ss_image *img, const ss_l
         int fs = opt->face_size > 0 ? opt->face_size : ss_equirect_face_size((int)w, opt->face_size < 0);
         if ((st = ss_check_cube_limits(path, fs, 0, lim, err)) != SS_OK)
             return st;
-        st = ss_equirect_to_cube(img, fs, opt->rotate_deg, out, err);
+        st = ss_equirect_to_cube_levels(img, fs, opt->rotate_deg, opt->level0_only ? 1 : 0, out, err);
         if (st != SS_OK && err && strstr(err->message, path) == NULL) {
             char msg[SS_ERROR_MESSAGE_MAX];
             snprintf(msg, sizeof msg, "%s", err->message);
@@ -248,7 +252,10 @@ static ss_status image_to_cube(const char *path, const ss_image *img, const ss_l
         ss_cubemap cube;
         if ((st = ss_cross_to_cube(img, layout, path, &cube, err)) != SS_OK)
             return st;
-        ss_cubemap_build_mips(&cube, 0);
+        if (!opt->level0_only || (opt->face_size > 0 && opt->face_size != cube.size))
+            ss_cubemap_build_mips(&cube, 0); /* ss_cube_resample reads the pyramid */
+        else
+            cube.levels = 1;
         if (opt->face_size > 0 && opt->face_size != cube.size) {
             if ((st = ss_check_cube_limits(path, opt->face_size, 0, lim, err)) != SS_OK) {
                 ss_cubemap_free(&cube);
