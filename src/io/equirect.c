@@ -111,35 +111,41 @@ static double atan2_odd(double y, double x)
 /* What one sub-sample (s, t) shares between the six faces: the Jacobian, the vertical part of
  * the side faces' read (dy = -t / |d| on each) and of +-Y's (dy = +-1 / |d|), and +-Y's
  * azimuths atan2(-s, +-t). A sample at -s has the same Jacobian and vertical parts and the
- * negated azimuths. */
+ * negated azimuths; one at -t the same Jacobian and +-Y parts, +-Y's azimuths swapped, and the
+ * side faces' vertical part of dy = t / |d| (side_flip). */
 typedef struct eq_sample {
     double wt, phi_py, phi_ny;
-    eq_rows side, py, ny;
+    eq_rows side, py, ny, side_flip;
 } eq_sample;
 
-static eq_sample eq_sample_at(const ss_image *eq, double s, double t)
+static eq_sample eq_sample_at(const ss_image *eq, double s, double t, int flip)
 {
     double r2 = 1.0 + s * s + t * t, r = sqrt(r2);
     double vs = acos(fmax(-1.0, fmin(1.0, -t / r))) / M_PI, vy = acos(1.0 / r) / M_PI;
     eq_sample q = {1.0 / (r2 * r), atan2_odd(-s, t), atan2_odd(-s, -t), eq_rows_at(eq, vs), eq_rows_at(eq, vy),
-                   eq_rows_at(eq, 1.0 - vy)};
+                   eq_rows_at(eq, 1.0 - vy), {0}};
+    if (flip)
+        q.side_flip = eq_rows_at(eq, acos(fmax(-1.0, fmin(1.0, t / r))) / M_PI);
     return q;
 }
 
-/* Adds one sample row (sy) of texel x to its six faces' sums; mirror: the samples are those of
- * the texel mirrored in s, read right to left with their azimuths negated. */
-static void eq_add_row(const eq_job *j, int x, const eq_sample *q, int mirror, double acc[6][3], double *wsum)
+/* Adds one sample row of texel x to its six faces' sums. mirror: the samples are those of the
+ * texel mirrored in s, read right to left with their azimuths negated; flip: those of the
+ * texel mirrored in t. */
+static void eq_add_row(const eq_job *j, int x, const eq_sample *q, int mirror, int flip, double acc[6][3], double *wsum)
 {
     static const int side[4] = {SS_FACE_PX, SS_FACE_NX, SS_FACE_PZ, SS_FACE_NZ};
     int n = j->n, cols = j->out->size * n;
+    double sg = mirror ? -1.0 : 1.0;
     for (int sx = 0; sx < n; sx++) {
         const eq_sample *p = &q[mirror ? n - 1 - sx : sx];
         int col = x * n + sx;
-        double sg = mirror ? -1.0 : 1.0;
+        eq_rows rs = flip ? p->side_flip : p->side;
+        double phi_py = flip ? p->phi_ny : p->phi_py, phi_ny = flip ? p->phi_py : p->phi_ny;
         for (int k = 0; k < 4; k++)
-            eq_bilinear_add(j->eq, j->col[k * cols + col], p->side, p->wt, acc[side[k]]);
-        eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(sg * p->phi_py + j->a)), p->py, p->wt, acc[SS_FACE_PY]);
-        eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(sg * p->phi_ny + j->a)), p->ny, p->wt, acc[SS_FACE_NY]);
+            eq_bilinear_add(j->eq, j->col[k * cols + col], rs, p->wt, acc[side[k]]);
+        eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(sg * phi_py + j->a)), p->py, p->wt, acc[SS_FACE_PY]);
+        eq_bilinear_add(j->eq, eq_columns(j->eq, eq_u(sg * phi_ny + j->a)), p->ny, p->wt, acc[SS_FACE_NY]);
         *wsum += p->wt;
     }
 }
@@ -155,31 +161,47 @@ static void eq_store(const eq_job *j, int x, int y, double acc[6][3], double wsu
     }
 }
 
-/* Row y of all six faces. The faces share their sub-sample grid (s, t), so what depends only
- * on it is computed once per sample for all of them (eq_sample); a side face's azimuth, so the
- * horizontal part of its read, depends on s alone (eq_job.col). Where the grid's s values are
- * exactly symmetric (eq_job.mirror: power-of-two sizes), texel fs - 1 - x reuses texel x's
- * samples, in its own order, so the sums are the same bits. Azimuth of dir d: atan2(-d_x, d_z)
- * (io.h's mapping); a rotation by a adds a. */
-static void eq_row(void *ctx, int y)
+#define EQ_PAIR_MAX_SUB 8 /* row pairs keep a texel's n x n samples on the stack */
+
+/* Row y of all six faces (with the mirror, rows y and fs - 1 - y). The faces share their
+ * sub-sample grid (s, t), so what depends only on it is computed once per sample for all of
+ * them (eq_sample); a side face's azimuth, so the horizontal part of its read, depends on s
+ * alone (eq_job.col). Where the grid is exactly symmetric (eq_job.mirror: power-of-two sizes),
+ * texels fs - 1 - x and, for n <= EQ_PAIR_MAX_SUB, rows fs - 1 - y reuse texel (x, y)'s samples,
+ * each texel in its own order, so the sums are the same bits. Azimuth of dir d:
+ * atan2(-d_x, d_z) (io.h's mapping); a rotation by a adds a. */
+static void eq_row(void *ctx, int job)
 {
     const eq_job *j = ctx;
-    int fs = j->out->size, n = j->n;
-    eq_sample q[SS_EQ_MAX_SUB];
+    int fs = j->out->size, n = j->n, rows = j->mirror && n <= EQ_PAIR_MAX_SUB;
+    int y = job, ym = fs - 1 - y, ypair = rows && ym != y;
+    eq_sample q[SS_EQ_MAX_SUB > EQ_PAIR_MAX_SUB * EQ_PAIR_MAX_SUB ? SS_EQ_MAX_SUB : EQ_PAIR_MAX_SUB * EQ_PAIR_MAX_SUB];
     for (int x = 0; x < (j->mirror ? (fs + 1) / 2 : fs); x++) {
         int xm = fs - 1 - x, pair = j->mirror && xm != x;
-        double acc[6][3] = {{0}}, accm[6][3] = {{0}}, wsum = 0, wsumm = 0;
+        double acc[4][6][3] = {{{0}}}, wsum[4] = {0, 0, 0, 0};
         for (int sy = 0; sy < n; sy++) {
+            eq_sample *qr = q + (rows ? sy * n : 0);
             double t = 2.0 * (y + (sy + 0.5) / n) / fs - 1.0;
             for (int sx = 0; sx < n; sx++)
-                q[sx] = eq_sample_at(j->eq, 2.0 * (x + (sx + 0.5) / n) / fs - 1.0, t);
-            eq_add_row(j, x, q, 0, acc, &wsum);
+                qr[sx] = eq_sample_at(j->eq, 2.0 * (x + (sx + 0.5) / n) / fs - 1.0, t, ypair);
+            eq_add_row(j, x, qr, 0, 0, acc[0], &wsum[0]);
             if (pair)
-                eq_add_row(j, xm, q, 1, accm, &wsumm);
+                eq_add_row(j, xm, qr, 1, 0, acc[1], &wsum[1]);
         }
-        eq_store(j, x, y, acc, wsum);
+        for (int sy = 0; ypair && sy < n; sy++) { /* row ym's sample row sy is row y's n - 1 - sy, flipped */
+            const eq_sample *qr = q + (n - 1 - sy) * n;
+            eq_add_row(j, x, qr, 0, 1, acc[2], &wsum[2]);
+            if (pair)
+                eq_add_row(j, xm, qr, 1, 1, acc[3], &wsum[3]);
+        }
+        eq_store(j, x, y, acc[0], wsum[0]);
         if (pair)
-            eq_store(j, xm, y, accm, wsumm);
+            eq_store(j, xm, y, acc[1], wsum[1]);
+        if (ypair) {
+            eq_store(j, x, ym, acc[2], wsum[2]);
+            if (pair)
+                eq_store(j, xm, ym, acc[3], wsum[3]);
+        }
     }
 }
 
@@ -363,7 +385,7 @@ ss_status ss_equirect_to_cube_levels(const ss_image *eq, int face_size, double r
         mirror &= sc == -sm;
     }
     eq_job j = {&cur, out, n, a, col, mirror};
-    ss_parallel_for(NULL, 0, face_size, eq_row, &j);
+    ss_parallel_for(NULL, 0, mirror && n <= EQ_PAIR_MAX_SUB ? (face_size + 1) / 2 : face_size, eq_row, &j);
     free(col);
     if (owned)
         ss_image_free(&cur);
