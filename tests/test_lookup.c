@@ -242,7 +242,8 @@ static void test_beats_peers(int small)
 }
 
 /* Rows of the committed tables, refitted: the same bits (1 and 2 taps: a GGX and a Charlie row
- * each; 4 taps: a GGX row). Under the sanitizers (small) a reduced training set only runs the fitter through
+ * each; 4 taps: GGX row 13, r = 0.42, which continues from the committed row 12 as the fitter's
+ * chain of rows does: lk_fit_row reads the previous row from the floats the table stores). Under the sanitizers (small) a reduced training set only runs the fitter through
  * every path, as the full one would take minutes there. */
 static void test_regenerate(int small)
 {
@@ -263,11 +264,13 @@ static void test_regenerate(int small)
         return;
     }
     const int n = SS_LOOKUP_TABLE_SIZE;
-    const struct { int lobe, taps, row; } rows[5] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}, {1, 2, 19}, {0, 4, 20}};
+    const struct { int lobe, taps, row; } rows[5] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}, {1, 2, 19}, {0, 4, 13}};
     for (int q = 0; q < 5; q++) {
-        lk_cell c[SS_LOOKUP_TABLE_SIZE];
+        lk_cell c[SS_LOOKUP_TABLE_SIZE], prev[SS_LOOKUP_TABLE_SIZE];
         int lobe = rows[q].lobe, taps = rows[q].taps, row = rows[q].row, same = 1;
-        lk_fit_row(&tr, (ss_lookup_lobe)lobe, taps, row, c);
+        CHECK(lk_row_continues((ss_lookup_lobe)lobe, taps, row) == (taps == 4));
+        lk_table_row(ss_lookup_fitted_table(), ss_lookup_fitted_table2(), ss_lookup_fitted_table4(), taps, row - 1, prev);
+        lk_fit_row(&tr, (ss_lookup_lobe)lobe, taps, row, prev, c);
         for (int i = 0; i < n; i++) {
             /* got: (t_k, r_lod_k) for every tap, then the weights (2 taps: w0; 4 taps: all four) */
             float want[12], got[12];

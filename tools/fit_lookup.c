@@ -3,7 +3,14 @@
  *
  *   fit_lookup -o src/lookup/lookup_table.c [--threads T]    the committed tables
  *   fit_lookup --cell ggx|charlie I J                        one cell, with its errors
- *   fit_lookup --row ggx|charlie TAPS J                      one row of the 1-, 2- or 4-tap table (4: ggx)
+ *   fit_lookup --row ggx|charlie TAPS J [--from J0]          one row of the 1-, 2- or 4-tap table (4: ggx;
+ *                                                            it continues from the committed row J - 1, or
+ *                                                            with --from the rows J0 .. J in sequence from
+ *                                                            the committed row J0 - 1)
+ *   fit_lookup --blend TAPS R                                the committed GGX TAPS-tap table between rows:
+ *                                                            the training-set error at r = R of each column
+ *                                                            with the two rows' cells interpolated; R = all:
+ *                                                            the mean over every half-row r = (j + 1/2) / 31
  *   fit_lookup --sheen-mix [--threads T]                     the sheen kernel experiment on a 9 x 9 grid
  *                                                            of Charlie cells (lk_fit_sheen_mix)
  *
@@ -17,6 +24,7 @@
 
 #include "io/formats.h"
 #include "lookup/fit.h"
+#include "splitsum/lookup.h"
 
 static double now(void)
 {
@@ -59,6 +67,59 @@ static int sheen_mix(const lk_training *tr)
     }
     printf("| mean | | %.4f | %.4f | %.4f | %.4f |\n", sum[0] / (MIX_SIDE * MIX_SIDE), sum[1] / (MIX_SIDE * MIX_SIDE),
            sum[2] / (MIX_SIDE * MIX_SIDE), sum[3] / (MIX_SIDE * MIX_SIDE));
+    return 0;
+}
+
+/* The cross-row consistency measure at r (lk_blend_error) of a GGX table's rows `rows`
+ * (SS_LOOKUP_TABLE_SIZE x SS_LOOKUP_TABLE_SIZE cells): the mean over the columns; per column
+ * into col_err when not NULL. */
+static double blend_at(const lk_training *tr, int taps, const lk_cell *rows, double r, double *col_err, double *bias)
+{
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    double y = r * (n - 1), sum = 0.0, bsum = 0.0;
+    int j0 = (int)y < n - 2 ? (int)y : n - 2;
+    for (int i = 0; i < n; i++) {
+        double b, e = lk_blend_error(tr, taps, i, r, y - j0, &rows[j0 * n + i], &rows[(j0 + 1) * n + i], &b);
+        if (col_err) {
+            col_err[2 * i] = e;
+            col_err[2 * i + 1] = b;
+        }
+        sum += e;
+        bsum += b;
+    }
+    if (bias)
+        *bias = bsum / n;
+    return sum / n;
+}
+
+static const float *committed(int taps)
+{
+    return taps == 1 ? ss_lookup_fitted_table() : taps == 2 ? ss_lookup_fitted_table2() : ss_lookup_fitted_table4();
+}
+
+/* --blend: the committed GGX table's error between its rows. */
+static int blend(const lk_training *tr, int taps, const char *where)
+{
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    static lk_cell rows[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE];
+    for (int j = 0; j < n; j++)
+        lk_table_row(committed(1), committed(2), committed(4), taps, j, &rows[j * n]);
+    if (strcmp(where, "all") == 0) {
+        double sum = 0.0;
+        int count = 0;
+        for (int j = 3; j + 1 < n; j++) {
+            double b, e = blend_at(tr, taps, rows, (j + 0.5) / (n - 1), NULL, &b);
+            printf("r = %.4f (rows %d, %d): %.5f (bias %+.5f)\n", (j + 0.5) / (n - 1), j, j + 1, e, b);
+            sum += e;
+            count++;
+        }
+        printf("ggx %d taps, mean over the half-rows r >= 3.5/31: %.5f\n", taps, sum / count);
+        return 0;
+    }
+    double r = atof(where), col[2 * SS_LOOKUP_TABLE_SIZE], b, e = blend_at(tr, taps, rows, r, col, &b);
+    for (int i = 0; i < n; i++)
+        printf("n.v=%.3f err %.5f bias %+.5f\n", lk_grid_nov(i), col[2 * i], col[2 * i + 1]);
+    printf("ggx %d taps at r = %.4f, rows blended: mean %.5f (bias %+.5f)\n", taps, r, e, b);
     return 0;
 }
 
@@ -112,7 +173,8 @@ int main(int argc, char **argv)
     lk_fit_options o;
     lk_fit_options_default(&o);
     const char *out = NULL;
-    int cell = 0, row = 0, taps = 1, lobe = 0, ci = 0, cj = 0, mix = 0;
+    int cell = 0, row = 0, taps = 1, lobe = 0, ci = 0, cj = 0, mix = 0, from = -1;
+    const char *blend_r = NULL;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc)
             out = argv[++i];
@@ -131,13 +193,21 @@ int main(int argc, char **argv)
             taps = atoi(argv[++i]);
             taps = taps == 2 || (taps == 4 && !lobe) ? taps : 1;
             cj = atoi(argv[++i]);
+        } else if (strcmp(argv[i], "--from") == 0 && i + 1 < argc) {
+            from = atoi(argv[++i]);
+        } else if (strcmp(argv[i], "--blend") == 0 && i + 2 < argc) {
+            taps = atoi(argv[++i]);
+            taps = taps == 2 || taps == 4 ? taps : 1;
+            blend_r = argv[++i];
         } else {
-            fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J | --sheen-mix\n");
+            fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "
+                        "--blend TAPS R|all | --sheen-mix\n");
             return 2;
         }
     }
-    if (!out && !cell && !row && !mix) {
-        fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J | --sheen-mix\n");
+    if (!out && !cell && !row && !mix && !blend_r) {
+        fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "
+                        "--blend TAPS R|all | --sheen-mix\n");
         return 2;
     }
     double t0 = now();
@@ -165,9 +235,30 @@ int main(int argc, char **argv)
         return 0;
     }
     const int n = SS_LOOKUP_TABLE_SIZE;
+    if (blend_r) {
+        int rc = blend(&tr, taps, blend_r);
+        fprintf(stderr, "blend: %.1f s\n", now() - t1);
+        lk_training_free(&tr);
+        return rc;
+    }
     if (row) {
-        lk_cell c[SS_LOOKUP_TABLE_SIZE];
-        lk_fit_row(&tr, lobe ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, taps, cj, c);
+        ss_lookup_lobe lb = lobe ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX;
+        lk_cell c[SS_LOOKUP_TABLE_SIZE], prev[SS_LOOKUP_TABLE_SIZE];
+        int j0 = from >= 0 && from <= cj ? from : cj;
+        for (int j = j0; j <= cj; j++) { /* a 4-tap chain continues from the committed row before j0 */
+            if (j == j0 && j > 0)
+                lk_table_row(committed(1), committed(2), committed(4), taps, j - 1, prev);
+            else if (j > j0)
+                memcpy(prev, c, sizeof prev);
+            lk_fit_row(&tr, lb, taps, j, prev, c);
+            if (j > j0 && lb == SS_LOOKUP_GGX) {
+                double sum = 0.0, y = 0.5;
+                for (int i = 0; i < n; i++)
+                    sum += lk_blend_error(&tr, taps, i, lk_grid_r(j - 1) + y / (n - 1), y, &prev[i], &c[i], NULL);
+                fprintf(stderr, "rows %d, %d blended at r = %.4f: mean err %.5f\n", j - 1, j, lk_grid_r(j - 1) + y / (n - 1),
+                        sum / n);
+            }
+        }
         for (int i = 0; i < n; i++)
             if (taps == 4)
                 printf("n.v=%.3f t %.4f %.4f %.4f %.4f r_lod %.4f %.4f %.4f %.4f w %.3f %.3f %.3f %.3f err %.4f (karis %.4f)\n",
@@ -189,6 +280,12 @@ int main(int argc, char **argv)
     }
     lk_fit_table(&tr, table, table2, table4, cells);
     double t2 = now();
+    /* the cross-row consistency where the first 4-tap table failed: r = 0.4, between rows 12 and 13 */
+    for (int set = 1; set <= 4; set += 3) {
+        double b, e = blend_at(&tr, set == 1 ? 2 : 4, &cells[(size_t)set * n * n], 0.4, NULL, &b);
+        fprintf(stderr, "ggx, %d taps at r = 0.4, rows 12 and 13 blended: mean relative L1 error %.5f, bias %+.5f\n",
+                set == 1 ? 2 : 4, e, b);
+    }
     /* the training-set error of every table, over the whole grid and over r >= 0.2 (the targets' range) */
     static const char *const set_name[5] = {"ggx, 1 tap", "ggx, 2 taps", "charlie, 1 tap", "charlie, 2 taps", "ggx, 4 taps"};
     for (int set = 0; set < 5; set++) {

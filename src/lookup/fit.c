@@ -19,7 +19,11 @@
  * by an equal-solid-angle point set over the cap, dense enough for the lobe. Every cell uses
  * the same samples (common random numbers), and each row of the table is fitted from n.v = 1
  * down, every cell's search starting at its neighbour's solution (continuation), so the table
- * follows one branch of the objective and stays smooth where a cell has two near-equal minima. */
+ * follows one branch of the objective and stays smooth where a cell has two near-equal minima.
+ * The 4-tap table continues across rows as well: its rows are fitted in sequence from the
+ * smoothest fitted one up, each cell starting from the better of its neighbour's solution and
+ * the same cell of the previous row, its cost carrying the error at the half-row between the
+ * two of the fetch the table's bilinear interpolation reads there (half_row). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -192,6 +196,22 @@ static double clampd(double x, double lo, double hi)
     return x < lo ? lo : x > hi ? hi : x;
 }
 
+/* The parameters (angles as phi / theta) of a cell at view angle theta, from the float values
+ * the table stores: phi = atan2(t sin theta, 1 - t (1 - cos theta)) inverts lerp_factor, as
+ * normalize(mix(n, R, t)) has those components along n and the tangent. A row's start from the
+ * previous row is then the same whether that row was just fitted or read back from the
+ * committed table, which is what lets tests/test_lookup.c refit one row of the chain alone. */
+static void cell_params(const lk_cell *c, int taps, double theta, double *p)
+{
+    for (int k = 0; k < taps; k++) {
+        double t = c->t[k];
+        p[2 * k] = theta < 1e-6 ? 1.0 : atan2(t * sin(theta), 1.0 - t * (1.0 - cos(theta))) / theta;
+        p[2 * k + 1] = c->r_lod[k];
+    }
+    for (int k = 0; k + 1 < taps; k++)
+        p[2 * taps + k] = c->w[k];
+}
+
 /* The search's cost: the objective plus, when continuing from a neighbour's solution p0, a
  * proximal term that makes a step of LK_PROX_STEP in any parameter (angles as phi / theta)
  * cost LK_PROX of the objective there, so that a row follows one branch of the objective unless
@@ -203,6 +223,10 @@ typedef struct search {
     int count, taps, dims;
     int mix; /* 0: the lookup's taps; LK_MIX_LAMBERT or LK_MIX_GGX: lk_fit_sheen_mix's kernels */
     double theta, lo[LK_MAX_DIMS], hi[LK_MAX_DIMS], p0[LK_MAX_DIMS], prox;
+    /* the 4-tap table's continuation across rows: the same cell of the previous row as stored,
+     * and the samples at the half-row r between the two (NULL: none) */
+    const lk_cell *prev;
+    const struct problem *half;
 } search;
 
 /* A Charlie tap (phi0, r0) weighing a blended with a second kernel weighing 1 - a: the Lambert
@@ -242,19 +266,31 @@ static double plain(const search *z, const double *p)
     return z->mix ? objective_mix(z, p) : objective(z->s, z->count, z->taps, p);
 }
 
+/* The proximal term towards anchor a of weight prox. */
+static double proximal(const search *z, const double *p, const double *a, double prox)
+{
+    double d2 = 0.0;
+    for (int k = 0; k < z->dims; k++) {
+        double d = p[k] - a[k];
+        if (is_angle(z->taps, k))
+            d /= fmax(z->theta, 1e-6);
+        d2 += d * d;
+    }
+    return prox * d2 / (LK_PROX_STEP * LK_PROX_STEP);
+}
+
+static double half_row(const search *z, const double *p);
+
+/* The objective plus the proximal term towards the neighbouring cell of the row (p0) and, in
+ * the 4-tap table's continuation across rows, the error at the half-row between this row and
+ * the previous one of the fetch the table's bilinear interpolation reads there. */
 static double cost(const search *z, const double *p)
 {
     double j = plain(z, p);
-    if (z->prox > 0.0) {
-        double d2 = 0.0;
-        for (int k = 0; k < z->dims; k++) {
-            double d = p[k] - z->p0[k];
-            if (is_angle(z->taps, k))
-                d /= fmax(z->theta, 1e-6);
-            d2 += d * d;
-        }
-        j += z->prox * d2 / (LK_PROX_STEP * LK_PROX_STEP);
-    }
+    if (z->prox > 0.0)
+        j += proximal(z, p, z->p0, z->prox);
+    if (z->half)
+        j += half_row(z, p);
     return j;
 }
 
@@ -298,6 +334,29 @@ typedef struct problem {
     double wsum, theta, lo, hi, r;
     ss_lookup_lobe lobe;
 } problem;
+
+/* The objective at the half-row (z->half) of the fetch halfway between the previous row's cell
+ * z->prev and this cell's p, interpolated as lookup.c's block_sample interpolates the stored
+ * floats t, r_lod and w: a sphere of a roughness between two rows reads that fetch, which
+ * neither row's own objective sees (docs/render.md: the first 4-tap table was worse than 2 taps
+ * at r = 0.4, between rows 12 and 13, on four of five maps). */
+static double half_row(const search *z, const double *p)
+{
+    float w[SS_LOOKUP_MAX_TAPS];
+    if (!tap_weights(z->taps, p, w))
+        return HUGE_VAL;
+    lk_cell c = *z->prev;
+    for (int k = 0; k < z->taps; k++) {
+        c.t[k] += 0.5f * (lerp_factor(p[2 * k], z->theta) - c.t[k]);
+        c.r_lod[k] += 0.5f * ((float)p[2 * k + 1] - c.r_lod[k]);
+        c.w[k] += 0.5f * (w[k] - c.w[k]);
+    }
+    double q[LK_MAX_DIMS];
+    cell_params(&c, z->taps, z->theta, q);
+    for (int k = 0; k < 2 * z->taps; k += 2)
+        q[k] *= z->theta;
+    return objective(z->half->s, z->half->count, z->taps, q);
+}
 
 static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, problem *pb)
 {
@@ -476,8 +535,12 @@ static void sheen_two_kernels(const problem *pb, const search *z, int fresh, dou
  * optimum (split_two_to_four). The sheen's two taps are two kernels: tap 0 reads the Charlie
  * cube, tap 1 the GGX cube (LK_MIX_GGX), whose wider, differently shaped lobe supplies what
  * one Charlie level lacks (docs/render.md); a row's continuation may stick at a = 1, so every
- * cell also tries the blend afresh. */
-static void solve(const problem *pb, int taps, int start, double *p, lk_cell *out)
+ * cell also tries the blend afresh. `prev` (NULL: none) is the same cell of the previous row as
+ * the table stores it and `half` the samples at the half-row between the two: the cost then
+ * carries the error there of the interpolated fetch (half_row), and the search starts from
+ * whichever of p and prev costs less, so that the table keeps one branch from row to row
+ * unless this row's own error gains more than the half-row loses. */
+static void solve(const problem *pb, int taps, int start, double *p, const lk_cell *prev, const problem *half, lk_cell *out)
 {
     search z;
     search_init(pb, taps, &z);
@@ -536,6 +599,16 @@ static void solve(const problem *pb, int taps, int start, double *p, lk_cell *ou
     }
     if (start)
         z.prox = LK_PROX * plain(&z, q);
+    if (prev) {
+        double qp[LK_MAX_DIMS];
+        z.prev = prev;
+        z.half = half;
+        cell_params(prev, taps, pb->theta, qp);
+        for (int k = 0; k < z.dims; k++)
+            qp[k] = clampd(is_angle(taps, k) ? qp[k] * pb->theta : qp[k], z.lo[k], z.hi[k]);
+        if (cost(&z, qp) < cost(&z, q))
+            memcpy(q, qp, sizeof q);
+    }
     compass(&z, q, h);
     if (z.mix && start)
         sheen_two_kernels(pb, &z, 0, q);
@@ -585,7 +658,7 @@ void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double 
     cell_default(r, 1, out);
     if (!problem_init(tr, lobe, nov, r, &pb))
         return;
-    solve(&pb, 1, 0, p, out);
+    solve(&pb, 1, 0, p, NULL, NULL, out);
     free(pb.s);
 }
 
@@ -598,7 +671,7 @@ void lk_fit_sheen_mix(const lk_training *tr, double nov, double r, lk_sheen_mix 
     lk_cell one;
     if (!problem_init(tr, SS_LOOKUP_CHARLIE, nov, r, &pb))
         return;
-    solve(&pb, 1, 0, p, &one); /* the 1-tap optimum: p = (phi / theta, r_lod) */
+    solve(&pb, 1, 0, p, NULL, NULL, &one); /* the 1-tap optimum: p = (phi / theta, r_lod) */
     out->err_one = one.err;
     out->err_karis = one.err_karis;
     double phi = p[0] * pb.theta;
@@ -644,20 +717,94 @@ void lk_fit_sheen_mix(const lk_training *tr, double nov, double r, lk_sheen_mix 
     free(pb.s);
 }
 
-void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, lk_cell *cells)
+int lk_row_continues(ss_lookup_lobe lobe, int taps, int row)
+{
+    return lobe == SS_LOOKUP_GGX && taps == 4 && row > LK_MIN_FIT_ROW;
+}
+
+void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, const lk_cell *prev, lk_cell *cells)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
     double r = lk_grid_r(row), p[LK_MAX_DIMS];
+    if (!lk_row_continues(lobe, taps, row))
+        prev = NULL;
     row_start(r, taps, p);
     for (int i = n - 1; i >= 0; i--) {
         lk_cell *c = &cells[i];
         cell_default(r, taps, c);
-        problem pb;
+        problem pb, half;
         if (row < LK_MIN_FIT_ROW || !problem_init(tr, lobe, lk_grid_nov(i), r, &pb))
             continue;
-        solve(&pb, taps, i < n - 2, p, c);
+        int cont = prev && problem_init(tr, lobe, lk_grid_nov(i), r - 0.5 / (n - 1), &half);
+        solve(&pb, taps, i < n - 2, p, cont ? &prev[i] : NULL, cont ? &half : NULL, c);
         free(pb.s);
+        if (cont)
+            free(half.s);
     }
+}
+
+void lk_table_row(const float *table, const float *table2, const float *table4, int taps, int row, lk_cell *cells)
+{
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    for (int i = 0; i < n; i++) {
+        lk_cell *c = &cells[i];
+        size_t cell = (size_t)row * n + i;
+        memset(c, 0, sizeof *c);
+        c->taps = taps;
+        for (int k = 0; k < taps; k++) {
+            const float *q = taps == 1 ? table + cell * 4
+                           : taps == 2 ? table2 + cell * 4 + 2 * k
+                                       : table4 + ((size_t)(k / 2) * n * n + cell) * 4 + 2 * (k % 2);
+            c->t[k] = q[0];
+            c->r_lod[k] = q[1];
+            c->w[k] = taps == 1 ? 1.0f : taps == 2 ? (k == 0 ? table2[((size_t)2 * n * n + cell) * 4] : 1.0f - c->w[0])
+                                                   : table4[((size_t)2 * n * n + cell) * 4 + k];
+        }
+    }
+}
+
+/* The signed counterpart of objective(): the weighted mean of LD(fetch) - T / FGD. */
+static double signed_error(const sample *s, int count, int taps, const double *p)
+{
+    float w[SS_LOOKUP_MAX_TAPS];
+    if (!tap_weights(taps, p, w))
+        return NAN;
+    double sum = 0.0;
+    for (int i = 0; i < count; i++) {
+        float v = 0.0f, top = (float)(s[i].ld->levels - 1);
+        for (int k = 0; k < taps; k++) {
+            float c = (float)cos(p[2 * k]), sn = (float)sin(p[2 * k]), ld[4];
+            float d[3] = {c * s[i].n[0] + sn * s[i].tr[0], c * s[i].n[1] + sn * s[i].tr[1], c * s[i].n[2] + sn * s[i].tr[2]};
+            ss_cubemap_sample_trilinear(s[i].ld, (float)p[2 * k + 1] * top, d, ld);
+            v += w[k] * ld[0];
+        }
+        sum += s[i].weight * (v - s[i].y);
+    }
+    return sum;
+}
+
+double lk_blend_error(const lk_training *tr, int taps, int col, double r, double f, const lk_cell *a, const lk_cell *b,
+                      double *bias)
+{
+    problem pb;
+    if (!problem_init(tr, SS_LOOKUP_GGX, lk_grid_nov(col), r, &pb))
+        return NAN;
+    lk_cell c = *a;
+    float ff = (float)f;
+    for (int k = 0; k < taps; k++) { /* as block_sample in lookup.c interpolates the texels */
+        c.t[k] = a->t[k] + ff * (b->t[k] - a->t[k]);
+        c.r_lod[k] = a->r_lod[k] + ff * (b->r_lod[k] - a->r_lod[k]);
+        c.w[k] = a->w[k] + ff * (b->w[k] - a->w[k]);
+    }
+    double p[LK_MAX_DIMS];
+    cell_params(&c, taps, pb.theta, p);
+    for (int k = 0; k < 2 * taps; k += 2)
+        p[k] *= pb.theta;
+    double e = objective(pb.s, pb.count, taps, p) / pb.wsum;
+    if (bias)
+        *bias = signed_error(pb.s, pb.count, taps, p) / pb.wsum;
+    free(pb.s);
+    return e;
 }
 
 typedef struct table_job {
@@ -666,20 +813,10 @@ typedef struct table_job {
     lk_cell *cells;
 } table_job;
 
-/* Job index: the GGX 4-tap rows, then lobe, taps (1, 2), row; within each the rough rows, which
- * cost the most, first. */
-static void table_row(void *ctx, int index)
+/* Stores row `row` of the lobe's `taps`-tap table. */
+static void store_row(const table_job *j, int lobe, int taps, int row, const lk_cell *c)
 {
-    const table_job *j = ctx;
     const int n = SS_LOOKUP_TABLE_SIZE;
-    int lobe = 0, taps = 4, row = n - 1 - index % n;
-    if (index >= n) {
-        index -= n;
-        lobe = index / (2 * n);
-        taps = 1 + (index / n) % 2;
-    }
-    lk_cell c[SS_LOOKUP_TABLE_SIZE];
-    lk_fit_row(j->tr, (ss_lookup_lobe)lobe, taps, row, c);
     for (int i = 0; i < n; i++) {
         size_t cell = (size_t)row * n + i;
         if (taps == 1) {
@@ -705,11 +842,34 @@ static void table_row(void *ctx, int index)
     }
 }
 
+/* Job 0: the GGX 4-tap table, its rows in sequence from the smoothest fitted row up, each
+ * continuing from the previous one as stored (lk_table_row). Then one job per row of the 1- and
+ * 2-tap tables (lobe, taps, row), the rough rows, which cost the most, first. */
+static void table_row(void *ctx, int index)
+{
+    const table_job *j = ctx;
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    lk_cell c[SS_LOOKUP_TABLE_SIZE], prev[SS_LOOKUP_TABLE_SIZE];
+    if (index == 0) {
+        for (int row = 0; row < n; row++) {
+            if (row > 0)
+                lk_table_row(NULL, NULL, j->table4, 4, row - 1, prev);
+            lk_fit_row(j->tr, SS_LOOKUP_GGX, 4, row, prev, c);
+            store_row(j, 0, 4, row, c);
+        }
+        return;
+    }
+    index -= 1;
+    int lobe = index / (2 * n), taps = 1 + (index / n) % 2, row = n - 1 - index % n;
+    lk_fit_row(j->tr, (ss_lookup_lobe)lobe, taps, row, NULL, c);
+    store_row(j, lobe, taps, row, c);
+}
+
 void lk_fit_table(const lk_training *tr, float *table, float *table2, float *table4, lk_cell *cells)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
     table_job j = {tr, table, table2, table4, cells};
     for (int k = 0; k < n * n; k++) /* the weights block's unused channels */
         table2[((size_t)2 * n * n + k) * 4 + 2] = table2[((size_t)2 * n * n + k) * 4 + 3] = 0.0f;
-    ss_parallel_for(tr->opt.executor, tr->opt.threads, 5 * n, table_row, &j);
+    ss_parallel_for(tr->opt.executor, tr->opt.threads, 1 + 4 * n, table_row, &j);
 }

@@ -84,12 +84,29 @@ typedef struct lk_cell {
 void lk_fit_cell(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, lk_cell *out);
 
 /* Fits row `row` (r = lk_grid_r(row)) of the 1-, 2- or 4-tap table (4: GGX only) into cells[SS_LOOKUP_TABLE_SIZE],
- * as lk_fit_table does: from n.v = 1 down, each cell starting at its neighbour's solution. */
-void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, lk_cell *cells);
+ * as lk_fit_table does: from n.v = 1 down, each cell starting at its neighbour's solution. The
+ * GGX 4-tap rows after the first fitted one (lk_row_continues) also continue from `prev`, the
+ * previous row's cells as the table stores them (lk_table_row); elsewhere, or with prev NULL,
+ * prev is not read. */
+int lk_row_continues(ss_lookup_lobe lobe, int taps, int row);
+void lk_fit_row(const lk_training *tr, ss_lookup_lobe lobe, int taps, int row, const lk_cell *prev, lk_cell *cells);
+
+/* Row `row` of the GGX 1-, 2- or 4-tap table (layouts of splitsum/lookup.h; only the one of
+ * `taps` is read) as cells: t, r_lod and w, no errors. */
+void lk_table_row(const float *table, const float *table2, const float *table4, int taps, int row, lk_cell *cells);
+
+/* The training-set error of the GGX `taps`-tap lookup at column col, roughness r, with the
+ * cell interpolated between a and b at fraction f as the table's bilinear fetch interpolates
+ * two rows (a cross-row consistency measure: between rows, the fetch is neither row's fit);
+ * *bias (when not NULL) gets the signed mean error on the same scale. */
+double lk_blend_error(const lk_training *tr, int taps, int col, double r, double f, const lk_cell *a, const lk_cell *b,
+                      double *bias);
 
 /* Fits the three tables (layouts of splitsum/lookup.h) into `table` (N^2 * 4 floats), `table2`
  * and `table4` (3 N^2 * 4 each); `cells` (may be NULL) gets 5 N^2 results: GGX 1 tap, GGX 2 taps,
- * Charlie 1 tap, Charlie 2 taps, GGX 4 taps. Bit-identical for any thread count. */
+ * Charlie 1 tap, Charlie 2 taps, GGX 4 taps. Bit-identical for any thread count: the 4-tap
+ * rows run in sequence (one job, each row continuing from the one before), the others' rows in
+ * parallel beside them. */
 void lk_fit_table(const lk_training *tr, float *table, float *table2, float *table4, lk_cell *cells);
 
 /* The sheen kernel experiment (docs/render.md): at one Charlie cell, the training-set error of
