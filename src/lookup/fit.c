@@ -546,7 +546,7 @@ static void solve(const problem *pb, int taps, int start, double *p, const lk_ce
     search_init(pb, taps, &z);
     if (pb->lobe == SS_LOOKUP_CHARLIE && taps == 2)
         z.mix = LK_MIX_GGX;
-    double q[LK_MAX_DIMS], h[LK_MAX_DIMS];
+    double q[LK_MAX_DIMS] = {0}, h[LK_MAX_DIMS];
     for (int k = 0; k < z.dims; k++)
         q[k] = is_angle(taps, k) ? p[k] * pb->theta : p[k];
     if (!start) {
