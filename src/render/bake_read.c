@@ -149,11 +149,6 @@ static ss_status load_sh(const char *dir, ss_sh *sh, ss_error *err)
     return SS_OK;
 }
 
-static double luminance(const float *p)
-{
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
 /* rel_l1 between the source's pyramid level of face width w (if any) and level 0 of `ld`. */
 static double source_mismatch(const ss_cubemap *src, const ss_cubemap *ld)
 {
@@ -165,7 +160,7 @@ static double source_mismatch(const ss_cubemap *src, const ss_cubemap *ld)
     size_t n = (size_t)6 * ld->size * ld->size;
     double num = 0.0, den = 0.0;
     for (size_t i = 0; i < n; i++) {
-        double a = luminance(src->level[k] + 4 * i), b = luminance(ld->level[0] + 4 * i);
+        double a = rd_luminance(src->level[k] + 4 * i), b = rd_luminance(ld->level[0] + 4 * i);
         num += fabs(a - b);
         den += fabs(a);
     }

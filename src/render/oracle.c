@@ -47,11 +47,6 @@ typedef struct or_job {
     double *fit;        /* per (sphere, bin): s, u (lod as a fraction of the chain) */
 } or_job;
 
-static double luminance3(const float *p)
-{
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
 static void fetch(const or_map *m, int sheen, const or_pixel *p, double s, double u, float out[3])
 {
     const ss_cubemap *cm = sheen ? &m->set->charlie : &m->set->ggx;
@@ -78,7 +73,7 @@ static double bin_error(const or_job *j, int key, int sheen, double s, double u)
         for (size_t i = mp->start[key]; i < mp->start[key + 1]; i++) {
             float v[3];
             fetch(mp, sheen, &mp->pix[i], s, u, v);
-            double d = luminance3(v) - mp->pix[i].yt;
+            double d = rd_luminance(v) - mp->pix[i].yt;
             e += fabs(d);
             signed_e += d;
         }
@@ -226,7 +221,7 @@ static ss_status map_build(const ss_render_set *set, const ss_render_result *res
                 rd_split_factor(set, &fgd, kind, r, nv, k);
                 for (int q = 0; q < 3; q++)
                     p->k[q] = (float)k[q];
-                p->yt = luminance3(res->truth.data + i * 4);
+                p->yt = rd_luminance(res->truth.data + i * 4);
                 p->px = i;
                 sum[sp] += p->yt;
             }

@@ -250,11 +250,6 @@ static void render_row(void *ctx, int y)
     }
 }
 
-static double luminance(const float *p)
-{
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
 void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const ss_image *split, ss_render_sphere *out)
 {
     enum { N = 3 * SS_RENDER_MAX_COLS };
@@ -267,7 +262,7 @@ void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const 
             if (res->truth.data[i + 3] == 0.0f)
                 continue;
             int k = (y / res->cell) * res->cols + x / res->cell;
-            double ys = luminance(split->data + i), yt = luminance(res->truth.data + i);
+            double ys = rd_luminance(split->data + i), yt = rd_luminance(res->truth.data + i);
             sum_abs[k] += fabs(ys - yt);
             sum_s[k] += ys;
             sum_t[k] += yt;

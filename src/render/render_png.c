@@ -16,11 +16,6 @@ static unsigned char srgb8(double v)
     return (unsigned char)(q < 0 ? 0 : q > 255 ? 255 : q);
 }
 
-static double luminance(const float *p)
-{
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
 static void diff_pixel(const float *s, const float *t, unsigned char *o)
 {
     o[3] = 255;
@@ -28,7 +23,7 @@ static void diff_pixel(const float *s, const float *t, unsigned char *o)
         o[0] = o[1] = o[2] = 24;
         return;
     }
-    double ys = luminance(s), yt = luminance(t);
+    double ys = rd_luminance(s), yt = rd_luminance(t);
     double e = yt > 0.0 ? (ys - yt) / yt : (ys > 0.0 ? 1.0 : 0.0);
     double a = fabs(e) / RD_DIFF_FULL_SCALE;
     a = a > 1.0 ? 1.0 : a;
