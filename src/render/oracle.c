@@ -166,6 +166,8 @@ static void map_free(or_map *m)
 {
     free(m->pix);
     free(m->start);
+    m->pix = NULL;
+    m->start = NULL;
 }
 
 /* A counting sort of the render's metal and sheen pixels by (sphere, bin). */
@@ -295,8 +297,9 @@ ss_status ss_render_oracle_fit(const ss_render_set *const *sets, const ss_render
     int built = 0, nb = res[0]->spheres * bins;
     double *fit = malloc(2 * (size_t)nb * sizeof *fit);
     ss_status st = fit ? SS_OK : ss_error_set(err, SS_ERR_NOMEM, "oracle: out of memory");
-    for (; st == SS_OK && built < count; built++)
-        st = map_build(sets[built], res[built], bins, &map[built], err);
+    while (st == SS_OK && built < count) /* built: the maps to free, a failed one (freed) not among them */
+        if ((st = map_build(sets[built], res[built], bins, &map[built], err)) == SS_OK)
+            built++;
     if (st == SS_OK) {
         or_job j = {map, count, bins, fit_mask, bias_weight, fit};
         ss_parallel_for(ex, threads, nb, oracle_job, &j);
