@@ -98,6 +98,14 @@ static int is_bake_dir(const char *path)
     return snprintf(mf, sizeof mf, "%s/manifest.json", path) < (int)sizeof mf && stat(mf, &st) == 0;
 }
 
+/* One sphere's errors as JSON, from the opening brace to its last field (the caller closes it). */
+static void write_sphere(FILE *fp, const ss_render_sphere *s)
+{
+    fprintf(fp, "{\"material\": \"%s\", \"roughness\": %.4f, \"pixels\": %lld, \"rel_l1\": %.6f, \"rel_mean\": %.6f, "
+                "\"truth_noise\": %.6f",
+            ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1, s->rel_mean, s->truth_noise);
+}
+
 static int write_json(const char *path, const char *in, const ss_render_set *set, const ss_render_options *ro,
                       const ss_render_result *res, double seconds)
 {
@@ -142,10 +150,9 @@ static int write_json(const char *path, const char *in, const ss_render_set *set
                     ss_lookup_name(res->lookup[l]));
         for (int k = 0; k < res->spheres; k++) {
             const ss_render_sphere *s = &res->sphere[l][k];
-            fprintf(fp, "%s    {\"material\": \"%s\", \"roughness\": %.4f, \"pixels\": %lld, \"rel_l1\": %.6f, "
-                        "\"rel_mean\": %.6f, \"truth_noise\": %.6f}%s\n",
-                    l ? "    " : "", ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1, s->rel_mean,
-                    s->truth_noise, k + 1 < res->spheres ? "," : "");
+            fprintf(fp, "%s    ", l ? "    " : "");
+            write_sphere(fp, s);
+            fprintf(fp, "}%s\n", k + 1 < res->spheres ? "," : "");
         }
         const char *more = res->oracle.bins > 0 ? "," : "";
         if (l == 0)
@@ -165,10 +172,9 @@ static int write_json(const char *path, const char *in, const ss_render_set *set
             const ss_render_oracle_sphere *o = &res->oracle.fit[k];
             if (s->material == SS_RENDER_DIELECTRIC)
                 continue;
-            fprintf(fp, "%s    {\"material\": \"%s\", \"roughness\": %.4f, \"pixels\": %lld, \"rel_l1\": %.6f, "
-                        "\"rel_mean\": %.6f, \"truth_noise\": %.6f,\n      \"s\": [",
-                    first ? "" : ",\n", ss_render_material_name(s->material), s->roughness, s->pixels, s->rel_l1,
-                    s->rel_mean, s->truth_noise);
+            fprintf(fp, "%s    ", first ? "" : ",\n");
+            write_sphere(fp, s);
+            fprintf(fp, ",\n      \"s\": [");
             for (int b = 0; b < res->oracle.bins; b++)
                 fprintf(fp, isnan(o->s[b]) ? "%snull" : "%s%.4f", b ? ", " : "", o->s[b]);
             fprintf(fp, "],\n      \"lod\": [");
