@@ -101,6 +101,13 @@ static double eq_u(double phi)
     return u < 1.0 ? u : 0.0;
 }
 
+/* Face coordinate (s or t, in [-1, 1]) of sub-sample k of n along texel i of a face of fs:
+ * the one formula of the grid, so that its symmetry test and its samples agree bit for bit. */
+static double eq_sub(int i, int k, int n, int fs)
+{
+    return 2.0 * (i + (k + 0.5) / n) / fs - 1.0;
+}
+
 /* atan2, odd in y by construction (y < 0: -atan2(-y, x)), so that a mirrored sample's azimuth
  * is exactly the negated one whatever the libm. */
 static double atan2_odd(double y, double x)
@@ -181,9 +188,9 @@ static void eq_row(void *ctx, int job)
         double acc[4][6][3] = {{{0}}}, wsum[4] = {0, 0, 0, 0};
         for (int sy = 0; sy < n; sy++) {
             eq_sample *qr = q + (rows ? sy * n : 0);
-            double t = 2.0 * (y + (sy + 0.5) / n) / fs - 1.0;
+            double t = eq_sub(y, sy, n, fs);
             for (int sx = 0; sx < n; sx++)
-                qr[sx] = eq_sample_at(j->eq, 2.0 * (x + (sx + 0.5) / n) / fs - 1.0, t, ypair);
+                qr[sx] = eq_sample_at(j->eq, eq_sub(x, sx, n, fs), t, ypair);
             eq_add_row(j, x, qr, 0, 0, acc[0], &wsum[0]);
             if (pair)
                 eq_add_row(j, xm, qr, 1, 0, acc[1], &wsum[1]);
@@ -369,20 +376,17 @@ ss_status ss_equirect_to_cube_levels(const ss_image *eq, int face_size, double r
         return ss_error_set(err, SS_ERR_NOMEM, "equirect: cannot allocate %zu columns", cols);
     }
     /* Side faces' azimuths, atan2(-d_x, d_z): +X d = (1, -t, -s), -X (-1, -t, s), +Z (s, -t, 1),
-     * -Z (-s, -t, -1) (cubemap.h). */
+     * -Z (-s, -t, -1) (cubemap.h). The grid mirrors exactly when s(c) = -s(cols - 1 - c) for
+     * every column. */
+    int mirror = 1;
     for (size_t c = 0; c < cols; c++) {
-        double sc = 2.0 * ((double)(c / (size_t)n) + ((double)(c % (size_t)n) + 0.5) / n) / face_size - 1.0;
+        size_t m = cols - 1 - c;
+        double sc = eq_sub((int)(c / (size_t)n), (int)(c % (size_t)n), n, face_size);
+        mirror &= sc == -eq_sub((int)(m / (size_t)n), (int)(m % (size_t)n), n, face_size);
         col[c] = eq_columns(&cur, eq_u(atan2(-1.0, -sc) + a));
         col[cols + c] = eq_columns(&cur, eq_u(atan2(1.0, sc) + a));
         col[2 * cols + c] = eq_columns(&cur, eq_u(atan2(-sc, 1.0) + a));
         col[3 * cols + c] = eq_columns(&cur, eq_u(atan2(sc, -1.0) + a));
-    }
-    int mirror = 1;
-    for (size_t c = 0; c < cols; c++) {
-        size_t m = cols - 1 - c;
-        double sc = 2.0 * ((double)(c / (size_t)n) + ((double)(c % (size_t)n) + 0.5) / n) / face_size - 1.0;
-        double sm = 2.0 * ((double)(m / (size_t)n) + ((double)(m % (size_t)n) + 0.5) / n) / face_size - 1.0;
-        mirror &= sc == -sm;
     }
     eq_job j = {&cur, out, n, a, col, mirror};
     ss_parallel_for(NULL, 0, mirror && n <= EQ_PAIR_MAX_SUB ? (face_size + 1) / 2 : face_size, eq_row, &j);
