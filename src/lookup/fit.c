@@ -156,29 +156,48 @@ static int tap_weights(int taps, const double *p, float *w)
     return 1;
 }
 
+/* A fetch set as the sums read it: per tap the cosine and sine of its angle from n, its level
+ * (0 .. 1 of the chain) and its weight. */
+typedef struct fetch_set {
+    int taps;
+    float c[SS_LOOKUP_MAX_TAPS], sn[SS_LOOKUP_MAX_TAPS], lod01[SS_LOOKUP_MAX_TAPS], w[SS_LOOKUP_MAX_TAPS];
+} fetch_set;
+
+/* 0 when p's weights lie outside the simplex. */
+static int fetch_set_init(int taps, const double *p, fetch_set *f)
+{
+    f->taps = taps;
+    for (int k = 0; k < taps; k++) {
+        f->c[k] = (float)cos(p[2 * k]);
+        f->sn[k] = (float)sin(p[2 * k]);
+        f->lod01[k] = (float)p[2 * k + 1];
+    }
+    return tap_weights(taps, p, f->w);
+}
+
+/* The lookup's LD for sample s: the weighted sum of its trilinear fetches. */
+static float fetch_value(const fetch_set *f, const sample *s)
+{
+    float v = 0.0f, top = (float)(s->ld->levels - 1);
+    for (int k = 0; k < f->taps; k++) {
+        float d[3] = {f->c[k] * s->n[0] + f->sn[k] * s->tr[0], f->c[k] * s->n[1] + f->sn[k] * s->tr[1],
+                      f->c[k] * s->n[2] + f->sn[k] * s->tr[2]};
+        float ld[4];
+        ss_cubemap_sample_trilinear(s->ld, f->lod01[k] * top, d, ld);
+        v += f->w[k] * ld[0];
+    }
+    return v;
+}
+
 /* Weighted absolute error of a fetch set. */
 static double objective(const sample *s, int count, int taps, const double *p)
 {
-    float c[SS_LOOKUP_MAX_TAPS], sn[SS_LOOKUP_MAX_TAPS], lod01[SS_LOOKUP_MAX_TAPS], w[SS_LOOKUP_MAX_TAPS];
-    for (int k = 0; k < taps; k++) {
-        c[k] = (float)cos(p[2 * k]);
-        sn[k] = (float)sin(p[2 * k]);
-        lod01[k] = (float)p[2 * k + 1];
-    }
-    if (!tap_weights(taps, p, w))
+    fetch_set f;
+    if (!fetch_set_init(taps, p, &f))
         return HUGE_VAL; /* outside the simplex: the search steps back */
     double sum = 0.0;
-    for (int i = 0; i < count; i++) {
-        float v = 0.0f, top = (float)(s[i].ld->levels - 1);
-        for (int k = 0; k < taps; k++) {
-            float d[3] = {c[k] * s[i].n[0] + sn[k] * s[i].tr[0], c[k] * s[i].n[1] + sn[k] * s[i].tr[1],
-                          c[k] * s[i].n[2] + sn[k] * s[i].tr[2]};
-            float ld[4];
-            ss_cubemap_sample_trilinear(s[i].ld, lod01[k] * top, d, ld);
-            v += w[k] * ld[0];
-        }
-        sum += s[i].weight * fabs(v - s[i].y);
-    }
+    for (int i = 0; i < count; i++)
+        sum += s[i].weight * fabs(fetch_value(&f, &s[i]) - s[i].y);
     return sum;
 }
 
@@ -210,6 +229,21 @@ static void cell_params(const lk_cell *c, int taps, double theta, double *p)
     }
     for (int k = 0; k + 1 < taps; k++)
         p[2 * taps + k] = c->w[k];
+}
+
+/* The search parameters (angles in radians) of the fetch between stored cells a and b at
+ * fraction f, interpolated as lookup.c's block_sample interpolates the texels. */
+static void blend_params(const lk_cell *a, const lk_cell *b, float f, int taps, double theta, double *q)
+{
+    lk_cell c = *a;
+    for (int k = 0; k < taps; k++) {
+        c.t[k] = a->t[k] + f * (b->t[k] - a->t[k]);
+        c.r_lod[k] = a->r_lod[k] + f * (b->r_lod[k] - a->r_lod[k]);
+        c.w[k] = a->w[k] + f * (b->w[k] - a->w[k]);
+    }
+    cell_params(&c, taps, theta, q);
+    for (int k = 0; k < 2 * taps; k += 2)
+        q[k] *= theta;
 }
 
 /* The search's cost: the objective plus, when continuing from a neighbour's solution p0, a
@@ -345,16 +379,14 @@ static double half_row(const search *z, const double *p)
     float w[SS_LOOKUP_MAX_TAPS];
     if (!tap_weights(z->taps, p, w))
         return HUGE_VAL;
-    lk_cell c = *z->prev;
+    lk_cell cur = *z->prev;
     for (int k = 0; k < z->taps; k++) {
-        c.t[k] += 0.5f * (lerp_factor(p[2 * k], z->theta) - c.t[k]);
-        c.r_lod[k] += 0.5f * ((float)p[2 * k + 1] - c.r_lod[k]);
-        c.w[k] += 0.5f * (w[k] - c.w[k]);
+        cur.t[k] = lerp_factor(p[2 * k], z->theta);
+        cur.r_lod[k] = (float)p[2 * k + 1];
+        cur.w[k] = w[k];
     }
     double q[LK_MAX_DIMS];
-    cell_params(&c, z->taps, z->theta, q);
-    for (int k = 0; k < 2 * z->taps; k += 2)
-        q[k] *= z->theta;
+    blend_params(z->prev, &cur, 0.5f, z->taps, z->theta, q);
     return objective(z->half->s, z->half->count, z->taps, q);
 }
 
@@ -763,23 +795,15 @@ void lk_table_row(const float *table, const float *table2, const float *table4, 
     }
 }
 
-/* The signed counterpart of objective(): the weighted mean of LD(fetch) - T / FGD. */
+/* The signed counterpart of objective(): the weighted sum of LD(fetch) - T / FGD. */
 static double signed_error(const sample *s, int count, int taps, const double *p)
 {
-    float w[SS_LOOKUP_MAX_TAPS];
-    if (!tap_weights(taps, p, w))
+    fetch_set f;
+    if (!fetch_set_init(taps, p, &f))
         return NAN;
     double sum = 0.0;
-    for (int i = 0; i < count; i++) {
-        float v = 0.0f, top = (float)(s[i].ld->levels - 1);
-        for (int k = 0; k < taps; k++) {
-            float c = (float)cos(p[2 * k]), sn = (float)sin(p[2 * k]), ld[4];
-            float d[3] = {c * s[i].n[0] + sn * s[i].tr[0], c * s[i].n[1] + sn * s[i].tr[1], c * s[i].n[2] + sn * s[i].tr[2]};
-            ss_cubemap_sample_trilinear(s[i].ld, (float)p[2 * k + 1] * top, d, ld);
-            v += w[k] * ld[0];
-        }
-        sum += s[i].weight * (v - s[i].y);
-    }
+    for (int i = 0; i < count; i++)
+        sum += s[i].weight * (fetch_value(&f, &s[i]) - s[i].y);
     return sum;
 }
 
@@ -789,17 +813,8 @@ double lk_blend_error(const lk_training *tr, int taps, int col, double r, double
     problem pb;
     if (!problem_init(tr, SS_LOOKUP_GGX, lk_grid_nov(col), r, &pb))
         return NAN;
-    lk_cell c = *a;
-    float ff = (float)f;
-    for (int k = 0; k < taps; k++) { /* as block_sample in lookup.c interpolates the texels */
-        c.t[k] = a->t[k] + ff * (b->t[k] - a->t[k]);
-        c.r_lod[k] = a->r_lod[k] + ff * (b->r_lod[k] - a->r_lod[k]);
-        c.w[k] = a->w[k] + ff * (b->w[k] - a->w[k]);
-    }
     double p[LK_MAX_DIMS];
-    cell_params(&c, taps, pb.theta, p);
-    for (int k = 0; k < 2 * taps; k += 2)
-        p[k] *= pb.theta;
+    blend_params(a, b, (float)f, taps, pb.theta, p);
     double e = objective(pb.s, pb.count, taps, p) / pb.wsum;
     if (bias)
         *bias = signed_error(pb.s, pb.count, taps, p) / pb.wsum;
