@@ -26,6 +26,10 @@
 #include "lookup/fit.h"
 #include "splitsum/lookup.h"
 
+#define USAGE                                                                                                          \
+    "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "       \
+    "--blend TAPS R|all | --sheen-mix\n"
+
 static double now(void)
 {
     struct timespec t;
@@ -200,14 +204,12 @@ int main(int argc, char **argv)
             taps = taps == 2 || taps == 4 ? taps : 1;
             blend_r = argv[++i];
         } else {
-            fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "
-                        "--blend TAPS R|all | --sheen-mix\n");
+            fputs(USAGE, stderr);
             return 2;
         }
     }
     if (!out && !cell && !row && !mix && !blend_r) {
-        fprintf(stderr, "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "
-                        "--blend TAPS R|all | --sheen-mix\n");
+        fputs(USAGE, stderr);
         return 2;
     }
     double t0 = now();

@@ -252,11 +252,12 @@ static ss_status image_to_cube(const char *path, const ss_image *img, const ss_l
         ss_cubemap cube;
         if ((st = ss_cross_to_cube(img, layout, path, &cube, err)) != SS_OK)
             return st;
-        if (!opt->level0_only || (opt->face_size > 0 && opt->face_size != cube.size))
+        int resample = opt->face_size > 0 && opt->face_size != cube.size;
+        if (resample || !opt->level0_only)
             ss_cubemap_build_mips(&cube, 0); /* ss_cube_resample reads the pyramid */
         else
             cube.levels = 1;
-        if (opt->face_size > 0 && opt->face_size != cube.size) {
+        if (resample) {
             if ((st = ss_check_cube_limits(path, opt->face_size, 0, lim, err)) != SS_OK) {
                 ss_cubemap_free(&cube);
                 return st;
