@@ -100,15 +100,115 @@ static void save_cache(const char *path, const ss_cubemap *cm)
     fclose(f);
 }
 
+/* One map (turned by lo->rotate_deg): the reference (cached), the method, the per-level table.
+ * scores: per level k >= 1 of width >= SS_SEAM_MIN_WIDTH, its 12 w boundary scores
+ * (ss_seam_boundary_scores) at scores[k], when not NULL. */
+static int run(const char *map, const ss_load_options *lo, ss_prefilter_options opt, const char *cache_dir, int reps,
+               double **scores)
+{
+    ss_error err;
+    ss_cubemap src, ref, out;
+    if (ss_load_environment(map, lo, &src, NULL, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+    }
+    if (opt.size > src.size) {
+        if (scores) {
+            fprintf(stderr, "--rotations: --size %d is larger than the source's face %d\n", opt.size, src.size);
+            ss_cubemap_free(&src);
+            return 1;
+        }
+        opt.size = src.size;
+    }
+    const char *base = strrchr(map, '/');
+    base = base ? base + 1 : map;
+    char cache[4096], turn[32] = "";
+    if (lo->rotate_deg != 0.0)
+        snprintf(turn, sizeof turn, "_rot%g", lo->rotate_deg);
+    int levels = ss_prefilter_level_count(&opt, opt.size);
+    snprintf(cache, sizeof cache, "%s/splitsum_ref_%s%s_%d_%d_%s%s%s%s_%dl.f32", cache_dir, base, turn, src.size,
+             opt.size, ss_lobe_name(opt.lobe), opt.mapping == SS_MAPPING_LINEAR ? "" : "_",
+             opt.mapping == SS_MAPPING_LINEAR ? "" : ss_mapping_name(opt.mapping),
+             opt.weight == SS_WEIGHT_HDRP ? "_hdrp" : "", levels);
+
+    if (ss_cubemap_alloc(&ref, opt.size, levels, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+    }
+    if (load_cache(cache, &ref)) {
+        printf("reference: cached %s\n", cache);
+    } else {
+        ss_cubemap_free(&ref);
+        double t0 = now();
+        if (ss_reference(&src, &opt, &ref, &err) != SS_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            return 1;
+        }
+        printf("reference: %d from %d, %d threads: %.2f s\n", opt.size, src.size, opt.threads, now() - t0);
+        save_cache(cache, &ref);
+    }
+    double t0 = now();
+    if (ss_prefilter(&src, &opt, &out, &err) != SS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+    }
+    double t1 = now();
+    printf("%s: %d from %d, %d threads, tolerance %g: %.3f s\n", ss_method_name(opt.method), opt.size, src.size,
+           opt.threads, opt.tolerance, t1 - t0);
+    if (opt.method == SS_METHOD_FAST && reps > 0 && time_fast(&src, &opt, levels, reps) != 0)
+        return 1;
+    printf("level width  rel_l1    energy    energy_ref  seam   edge   edge_ref  worst_texel  seam at (face axis index)\n");
+    double worst = 0, worst_e = 0, worst_t = 0;
+    int rc = 0;
+    for (int k = 0; k < out.levels && rc == 0; k++) {
+        ss_level_metrics m;
+        if (ss_compare_level(&out, &ref, k, &m, &err) != SS_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            rc = 1;
+            break;
+        }
+        double wt = m.max_rel;
+        printf("%5d %5d  %.5f  %.6f  %.6f   %5.2f  %5.2f  %5.2f    %.5f", k, m.width, m.rel_l1, m.energy,
+               m.energy_ref, m.seam.score, m.edge.score, m.edge_ref.score, wt);
+        if (m.width >= SS_SEAM_MIN_WIDTH)
+            printf("  %d %s %d", m.seam.face, m.seam.axis == SS_SEAM_COLUMNS ? "col" : "row", m.seam.index);
+        printf("\n");
+        if (k > 0 && m.rel_l1 > worst)
+            worst = m.rel_l1;
+        if (k > 0 && fabs(m.energy / m.energy_ref - 1) > worst_e)
+            worst_e = fabs(m.energy / m.energy_ref - 1);
+        if (k > 0 && wt > worst_t)
+            worst_t = wt;
+        if (scores && k > 0 && m.width >= SS_SEAM_MIN_WIDTH) {
+            size_t n = (size_t)6 * m.width * m.width;
+            double *e = malloc(sizeof *e * n);
+            for (size_t i = 0; e && i < n; i++) {
+                const float *a = out.level[k] + 4 * i, *b = ref.level[k] + 4 * i;
+                e[i] = SS_LUMA_R * (a[0] - b[0]) + SS_LUMA_G * (a[1] - b[1]) + SS_LUMA_B * (a[2] - b[2]);
+            }
+            if (!e || ss_seam_boundary_scores(e, m.width, m.mean_ref, scores[k], &err) != SS_OK) {
+                fprintf(stderr, "%s\n", e ? err.message : "out of memory");
+                rc = 1;
+            }
+            free(e);
+        }
+    }
+    printf("worst rel_l1 %.5f, worst energy deviation %.5f, worst texel %.5f (levels >= 1)\n", worst, worst_e, worst_t);
+    ss_cubemap_free(&out);
+    ss_cubemap_free(&ref);
+    ss_cubemap_free(&src);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
         fprintf(stderr, "usage: %s MAP [--size N] [--threads T] [--tolerance EPS] [--face-size F] "
-                        "[--lobe NAME] [--weight karis|hdrp] [--cache DIR]\n", argv[0]);
+                        "[--lobe NAME] [--weight karis|hdrp] [--cache DIR] [--rotate DEG] [--rotations K] [--preset NAME]\n", argv[0]);
         return 2;
     }
     const char *map = argv[1], *cache_dir = "/tmp";
-    int reps = 20;
+    int reps = 20, rotations = 0;
     ss_prefilter_options opt;
     ss_prefilter_options_default(&opt);
     opt.size = 128;
@@ -116,6 +216,15 @@ int main(int argc, char **argv)
     opt.method = SS_METHOD_CONVOLVE;
     ss_load_options lo;
     ss_load_options_default(&lo);
+    /* A preset first, wherever it is, as the command line does. */
+    for (int i = 2; i + 1 < argc; i++)
+        if (!strcmp(argv[i], "--preset")) {
+            ss_error perr;
+            if (ss_prefilter_preset(&opt, argv[i + 1], &perr) != SS_OK) {
+                fprintf(stderr, "%s\n", perr.message);
+                return 2;
+            }
+        }
     for (int i = 2; i < argc; i += 2) {
         if (i + 1 >= argc) {
             fprintf(stderr, "%s needs a value\n", argv[i]);
@@ -141,75 +250,49 @@ int main(int argc, char **argv)
             reps = atoi(argv[i + 1]) > 0 ? atoi(argv[i + 1]) : 1;
         else if (!strcmp(argv[i], "--cache"))
             cache_dir = argv[i + 1];
+        else if (!strcmp(argv[i], "--preset"))
+            continue;
+        else if (!strcmp(argv[i], "--rotate"))
+            lo.rotate_deg = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--rotations"))
+            rotations = atoi(argv[i + 1]);
         else {
             fprintf(stderr, "unknown option %s\n", argv[i]);
             return 2;
         }
     }
-    ss_error err;
-    ss_cubemap src, ref, out;
-    if (ss_load_environment(map, &lo, &src, NULL, &err) != SS_OK) {
-        fprintf(stderr, "%s\n", err.message);
-        return 1;
+    if (rotations < 1)
+        return run(map, &lo, opt, cache_dir, reps, NULL);
+    /* One block of 12 w scores per turn and level (level k of width w = size >> k). */
+    int size = opt.size, nlev = 0;
+    while ((size >> nlev) >= SS_SEAM_MIN_WIDTH)
+        nlev++;
+    double **per = calloc((size_t)rotations * nlev, sizeof *per);
+    int rc = per ? 0 : 1;
+    for (int j = 0; j < rotations * nlev && rc == 0; j++)
+        if (!(per[j] = malloc(sizeof **per * 12 * (size_t)(size >> (j % nlev)))))
+            rc = 1;
+    for (int i = 0; i < rotations && rc == 0; i++) {
+        lo.rotate_deg = 90.0 * i / rotations;
+        printf("== turned %g degrees about +Y\n", lo.rotate_deg);
+        rc = run(map, &lo, opt, cache_dir, i == 0 ? reps : 0, per + (size_t)i * nlev);
     }
-    if (opt.size > src.size)
-        opt.size = src.size;
-    const char *base = strrchr(map, '/');
-    base = base ? base + 1 : map;
-    char cache[4096];
-    snprintf(cache, sizeof cache, "%s/splitsum_ref_%s_%d_%d_%s%s%s%s.f32", cache_dir, base, src.size, opt.size,
-             ss_lobe_name(opt.lobe), opt.mapping == SS_MAPPING_LINEAR ? "" : "_",
-             opt.mapping == SS_MAPPING_LINEAR ? "" : ss_mapping_name(opt.mapping),
-             opt.weight == SS_WEIGHT_HDRP ? "_hdrp" : "");
-
-    int levels = ss_prefilter_level_count(&opt, opt.size);
-    if (ss_cubemap_alloc(&ref, opt.size, levels, &err) != SS_OK) {
-        fprintf(stderr, "%s\n", err.message);
-        return 1;
+    for (int k = 1; k < nlev && rc == 0; k++) {
+        int w = size >> k;
+        double *all = malloc(sizeof *all * 12 * (size_t)w * rotations);
+        ss_seam_result r;
+        ss_error err;
+        for (int i = 0; all && i < rotations; i++)
+            memcpy(all + (size_t)i * 12 * w, per[(size_t)i * nlev + k], sizeof *all * 12 * (size_t)w);
+        if (!all || ss_seam_fixed(all, rotations, w, &r, &err) != SS_OK)
+            rc = 1;
+        else
+            printf("level %d (%d wide): fixed-position seam over %d turns %.2f at %d %s %d\n", k, w, rotations, r.score,
+                   r.face, r.axis == SS_SEAM_COLUMNS ? "col" : "row", r.index);
+        free(all);
     }
-    if (load_cache(cache, &ref)) {
-        printf("reference: cached %s\n", cache);
-    } else {
-        ss_cubemap_free(&ref);
-        double t0 = now();
-        if (ss_reference(&src, &opt, &ref, &err) != SS_OK) {
-            fprintf(stderr, "%s\n", err.message);
-            return 1;
-        }
-        printf("reference: %d from %d, %d threads: %.2f s\n", opt.size, src.size, opt.threads, now() - t0);
-        save_cache(cache, &ref);
-    }
-    double t0 = now();
-    if (ss_prefilter(&src, &opt, &out, &err) != SS_OK) {
-        fprintf(stderr, "%s\n", err.message);
-        return 1;
-    }
-    double t1 = now();
-    printf("%s: %d from %d, %d threads, tolerance %g: %.3f s\n", ss_method_name(opt.method), opt.size, src.size,
-           opt.threads, opt.tolerance, t1 - t0);
-    if (opt.method == SS_METHOD_FAST && time_fast(&src, &opt, levels, reps) != 0)
-        return 1;
-    printf("level width  rel_l1    energy    energy_ref  seam   edge   edge_ref  seam at (face axis index)\n");
-    double worst = 0, worst_e = 0;
-    for (int k = 0; k < out.levels; k++) {
-        ss_level_metrics m;
-        if (ss_compare_level(&out, &ref, k, &m, &err) != SS_OK) {
-            fprintf(stderr, "%s\n", err.message);
-            return 1;
-        }
-        printf("%5d %5d  %.5f  %.6f  %.6f   %5.2f  %5.2f  %5.2f", k, m.width, m.rel_l1, m.energy, m.energy_ref,
-               m.seam.score, m.edge.score, m.edge_ref.score);
-        if (m.width >= SS_SEAM_MIN_WIDTH)
-            printf("  %d %s %d", m.seam.face, m.seam.axis == SS_SEAM_COLUMNS ? "col" : "row", m.seam.index);
-        printf("\n");
-        if (k > 0 && m.rel_l1 > worst)
-            worst = m.rel_l1;
-        if (k > 0 && fabs(m.energy / m.energy_ref - 1) > worst_e)
-            worst_e = fabs(m.energy / m.energy_ref - 1);
-    }
-    printf("worst rel_l1 %.5f, worst energy deviation %.5f\n", worst, worst_e);
-    ss_cubemap_free(&out);
-    ss_cubemap_free(&ref);
-    ss_cubemap_free(&src);
-    return 0;
+    for (int j = 0; per && j < rotations * nlev; j++)
+        free(per[j]);
+    free(per);
+    return rc;
 }

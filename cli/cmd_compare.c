@@ -119,6 +119,8 @@ static void print_json(const char *a, const char *b, const ss_cubemap *cm, const
         json_num(l->rmse);
         printf(", \"max_abs\": ");
         json_num(l->max_abs);
+        printf(", \"max_rel\": ");
+        json_num(l->max_rel);
         printf(", \"mean\": ");
         json_num(l->mean);
         printf(", \"mean_ref\": ");
@@ -163,7 +165,7 @@ static void print_table(const char *a, const char *b, const ss_cubemap *cm, cons
                         const ss_level_metrics *m, int channels)
 {
     printf("test %s against reference %s: %d faces of %d, %d levels\n", a, b, 6, cm->size, cm->levels);
-    printf("level width rough    rel_l1      rmse   max_abs  energy energy_ref");
+    printf("level width rough    rel_l1      rmse   max_abs   max_rel  energy energy_ref");
     if (channels)
         printf("  rel_l1_R  rel_l1_G  rel_l1_B");
     printf(" %12s %6s %6s %s\n", "seam(face)", "+X", "-X", "edge(faces)");
@@ -174,6 +176,7 @@ static void print_table(const char *a, const char *b, const ss_cubemap *cm, cons
         cell(" %9.3e", 10, l->rel_l1);
         cell(" %9.3e", 10, l->rmse);
         cell(" %9.3e", 10, l->max_abs);
+        cell(" %9.3e", 10, l->max_rel);
         cell(" %7.4f", 8, l->energy);
         cell(" %10.4f", 11, l->energy_ref);
         if (channels)

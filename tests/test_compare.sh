@@ -31,7 +31,7 @@ compares() { # $1 = input
     check "[ $rows -eq 6 ]" "$map: one table row per level (6 levels for 32), got $rows"
     nonzero=$(printf '%s\n' "$out" | awk '$1 ~ /^[0-9]+$/ && $4 != "0.000e+00"' | wc -l)
     check "[ $nonzero -eq 0 ]" "$map: identical files give rel_l1 = 0 on every level"
-    check "printf '%s\n' \"\$out\" | awk '\$1 == 0 && \$9 == \"1.00\"' | grep -q ." "$map: seam of identical level 0 is 1.00"
+    check "printf '%s\n' \"\$out\" | awk '\$1 == 0 && \$10 == \"1.00\"' | grep -q ." "$map: seam of identical level 0 is 1.00"
 
     # half vs float: small but nonzero error; JSON well-formed with the documented keys
     json=$("$SPLITSUM" compare "$dir/f16.ktx2" "$dir/f32.ktx2" --json); rc=$?
@@ -42,7 +42,7 @@ import json, sys
 d = json.load(sys.stdin)
 assert d["size"] == 32 and d["levels"] == 6 and len(d["results"]) == 6, "shape"
 for r in d["results"]:
-    for k in ("level", "width", "roughness", "rel_l1", "rel_l1_rgb", "rmse", "max_abs", "mean", "mean_ref",
+    for k in ("level", "width", "roughness", "rel_l1", "rel_l1_rgb", "rmse", "max_abs", "max_rel", "mean", "mean_ref",
               "energy", "energy_ref", "seam", "edge", "edge_ref"):
         assert k in r, k
     assert 0 < r["rel_l1"] < 1e-3, ("half rounding", r["rel_l1"])

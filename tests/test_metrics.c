@@ -89,8 +89,56 @@ static void scale(ss_cubemap *cm, float s)
             cm->data[i] *= s;
 }
 
+/* The fixed-position seam (ss_seam_fixed) on K error images of 32 x 32 faces: hash noise
+ * (a different draw per image) plus either a bright blob that sits somewhere else in each
+ * image (content: a light's own error, which moves when the map turns) or a step down one
+ * column that every image has (a method's seam). */
+static void test_seam_fixed(void)
+{
+    enum { K = 5, W = 32, N = 6 * W * W };
+    static double e[N], scores[K][12 * W];
+    ss_seam_result one, fixed;
+    ss_error err;
+    for (int pass = 0; pass < 2; pass++) {
+        double worst_one = 0.0;
+        for (int k = 0; k < K; k++) {
+            for (int f = 0; f < 6; f++)
+                for (int y = 0; y < W; y++)
+                    for (int x = 0; x < W; x++) {
+                        double u = hash3((uint32_t)(f + 6 * k), (uint32_t)x, (uint32_t)y) / 4294967296.0 - 0.5;
+                        double v = 0.1 * u;
+                        if (pass == 0 && f == (k % 6) && x >= 3 + 5 * k && x < 7 + 5 * k && y >= 4 * k + 2 && y < 4 * k + 6)
+                            v += 2.0; /* the blob */
+                        if (pass == 1 && f == 1 && x >= 12)
+                            v += 0.5; /* the step, at column 12 of -X */
+                        e[(size_t)(f * W + y) * W + x] = v;
+                    }
+            CHECK(ss_seam_boundary_scores(e, W, 1.0, scores[k], &err) == SS_OK);
+            CHECK(ss_seam_score_image(e, W, 1.0, &one, &err) == SS_OK);
+            double mx = 0.0;
+            for (int i = 0; i < 12 * W; i++)
+                if (i % W != 0 && scores[k][i] > mx)
+                    mx = scores[k][i];
+            CHECK(isnan(scores[k][0]) && mx == one.score); /* the per-boundary scores hold the image's seam */
+            worst_one = one.score > worst_one ? one.score : worst_one;
+        }
+        CHECK(ss_seam_fixed(&scores[0][0], K, W, &fixed, &err) == SS_OK);
+        if (pass == 0) {
+            CHECK_MSG(worst_one > 5.0 && fixed.score < 2.7, "blob: per image %.2f, fixed %.2f", worst_one, fixed.score);
+        } else {
+            CHECK_MSG(fixed.score > 10.0 && fixed.face == 1 && fixed.axis == SS_SEAM_COLUMNS && fixed.index == 12,
+                      "step: fixed %.2f at %d %d %d", fixed.score, fixed.face, fixed.axis, fixed.index);
+        }
+        printf("fixed-position seam, %s: worst per image %.2f, fixed %.2f\n", pass ? "a step every image has" : "a blob that moves",
+               worst_one, fixed.score);
+    }
+    CHECK(ss_seam_fixed(&scores[0][0], K, 16, &fixed, &err) == SS_OK && isnan(fixed.score));
+    CHECK(ss_seam_fixed(NULL, K, W, &fixed, &err) == SS_ERR_INVALID_ARG);
+}
+
 int main(void)
 {
+    test_seam_fixed();
     ss_error err;
     ss_cubemap ref, out, other;
     const int size = 64, levels = 3; /* widths 64, 32, 16 */
@@ -103,7 +151,7 @@ int main(void)
     fill(&out, smooth_sky);
     CHECK(ss_compare_cubemaps(&out, &ref, m, &err) == SS_OK);
     for (int k = 0; k < levels; k++) {
-        CHECK(m[k].rel_l1 == 0.0 && m[k].rmse == 0.0 && m[k].max_abs == 0.0);
+        CHECK(m[k].rel_l1 == 0.0 && m[k].rmse == 0.0 && m[k].max_abs == 0.0 && m[k].max_rel == 0.0);
         CHECK(m[k].rel_l1_rgb[0] == 0.0 && m[k].rel_l1_rgb[1] == 0.0 && m[k].rel_l1_rgb[2] == 0.0);
         CHECK(m[k].energy == m[k].energy_ref);
     }
@@ -124,6 +172,18 @@ int main(void)
         CHECK_NEAR(m[k].mean / m[k].mean_ref, 1.01, 1e-6);
         CHECK_NEAR(m[k].energy, m[k].energy_ref, 1e-6);
         CHECK(m[k].rmse > 0.0 && m[k].max_abs >= m[k].rmse);
+        CHECK_NEAR(m[k].max_rel, 0.01, 1e-6);
+    }
+    /* one texel 30 % off: max_rel finds it where rel_l1 barely moves */
+    {
+        float *t = (float *)ss_cubemap_texel(&out, 1, 3, 5, 7);
+        const float *r = ss_cubemap_texel(&ref, 1, 3, 5, 7);
+        for (int c = 0; c < 3; c++)
+            t[c] = 1.3f * r[c];
+        CHECK(ss_compare_cubemaps(&out, &ref, m, &err) == SS_OK);
+        CHECK_NEAR(m[1].max_rel, 0.3, 1e-6);
+        CHECK(m[1].rel_l1 < 0.0102);
+        CHECK_NEAR(m[0].max_rel, 0.01, 1e-6);
     }
 
     /* smooth error: no boundary stands out */

@@ -6,6 +6,8 @@
  *   rel_l1      sum Omega |Y_out - Y_ref| / sum Omega |Y_ref|   (per channel likewise)
  *   rmse        sqrt(sum Omega (Y_out - Y_ref)^2 / sum Omega)
  *   max_abs     max |Y_out - Y_ref|
+ *   max_rel     max |Y_out - Y_ref| / |Y_ref| over the texels with |Y_ref| > SS_MAX_REL_FLOOR
+ *               |mean Y_ref| (the worst texel: a line a texel wide that rel_l1 averages away)
  *   mean        sum Omega Y / sum Omega (solid-angle-weighted mean luminance)
  *   energy      mean(level k) / mean(level 0), of the same cubemap
  *   seam        on E = Y_out - Y_ref, level width W >= SS_SEAM_MIN_WIDTH (else NaN): for every
@@ -36,6 +38,7 @@ extern "C" {
 #endif
 
 #define SS_SEAM_MIN_WIDTH 32
+#define SS_MAX_REL_FLOOR 1e-6
 
 /* Luminance weights (Rec. 709). */
 #define SS_LUMA_R 0.2126
@@ -74,6 +77,7 @@ typedef struct ss_level_metrics {
     ss_seam_result seam;       /* of E = Y_out - Y_ref */
     ss_edge_result edge;       /* of out */
     ss_edge_result edge_ref;   /* of ref, for context */
+    double max_rel;            /* luminance, the worst texel (above) */
 } ss_level_metrics;
 
 /* A stable face name: "+X" "-X" "+Y" "-Y" "+Z" "-Z" ("?" when out of range). */
@@ -89,6 +93,19 @@ ss_status ss_seam_score(const ss_cubemap *out, const ss_cubemap *ref, int level,
 /* The same on a ready-made error image: 6 faces of w*w doubles, face-major, rows top to bottom.
  * eps = 1e-9 |scale| + 1e-300 (ss_seam_score passes mean Y_ref). */
 ss_status ss_seam_score_image(const double *e, int w, double scale, ss_seam_result *res, ss_error *err);
+
+/* Every boundary's score of that image: scores[(face * 2 + axis) * w + b] for b = 1..w-1
+ * (b = 0 is NaN); 12 w doubles, w >= 2. */
+ss_status ss_seam_boundary_scores(const double *e, int w, double scale, double *scores, ss_error *err);
+
+/* The fixed-position seam of k error images of the same method on k turned copies of one
+ * environment (e.g. turned about +Y by 90 i / k degrees): scores holds k blocks of 12 w boundary
+ * scores (ss_seam_boundary_scores); each boundary's median over the k blocks, then the largest,
+ * as ss_seam_score_image reports it (NaN when w < SS_SEAM_MIN_WIDTH). An error that follows the
+ * content (a bright light's own ring) moves with the turn and drops out of the median; a step
+ * the method makes at a place of the cube (a sampling frame that flips sign along a great
+ * circle, a table's node boundary) stays at its boundary and keeps its score. */
+ss_status ss_seam_fixed(const double *scores, int k, int w, ss_seam_result *res, ss_error *err);
 
 /* Face-edge continuity of one level of one cubemap. */
 ss_status ss_edge_continuity(const ss_cubemap *cm, int level, ss_edge_result *res, ss_error *err);

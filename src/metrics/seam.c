@@ -40,30 +40,19 @@ static void step_profile(const double *face, int w, int axis, double *step)
     }
 }
 
-ss_status ss_seam_score_image(const double *e, int w, double scale, ss_seam_result *res, ss_error *err)
+ss_status ss_seam_boundary_scores(const double *e, int w, double scale, double *scores, ss_error *err)
 {
-    if (!e || !res || w < 1)
+    if (!e || !scores || w < 2)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "seam: invalid arguments");
-    res->score = NAN;
-    res->face = res->axis = res->index = -1;
-    for (int f = 0; f < 6; f++)
-        for (int a = 0; a < 2; a++) {
-            res->face_score[f] = NAN;
-            res->face_axis_score[f][a] = NAN;
-            res->face_axis_index[f][a] = -1;
-        }
-    if (w < SS_SEAM_MIN_WIDTH)
-        return SS_OK;
     double *step = malloc(sizeof *step * (size_t)w);
     if (!step)
         return ss_error_set(err, SS_ERR_NOMEM, "seam: out of memory for a %d-texel profile", w);
     double eps = 1e-9 * fabs(scale) + 1e-300;
-    for (int f = 0; f < 6; f++) {
-        const double *face = e + (size_t)f * w * w;
+    for (int f = 0; f < 6; f++)
         for (int a = 0; a < 2; a++) {
-            step_profile(face, w, a, step);
-            double best = -1.0;
-            int best_b = -1;
+            double *sc = scores + ((size_t)f * 2 + a) * w;
+            step_profile(e + (size_t)f * w * w, w, a, step);
+            sc[0] = NAN;
             for (int b = 1; b < w; b++) {
                 double nb[4];
                 int n = 0;
@@ -72,12 +61,38 @@ ss_status ss_seam_score_image(const double *e, int w, double scale, ss_seam_resu
                     if (d != 0 && j >= 1 && j <= w - 1)
                         nb[n++] = step[j];
                 }
-                double score = (step[b] + eps) / (median_small(nb, n) + eps);
-                if (score > best) {
-                    best = score;
+                sc[b] = (step[b] + eps) / (median_small(nb, n) + eps);
+            }
+        }
+    free(step);
+    return SS_OK;
+}
+
+static void seam_clear(ss_seam_result *res)
+{
+    res->score = NAN;
+    res->face = res->axis = res->index = -1;
+    for (int f = 0; f < 6; f++)
+        for (int a = 0; a < 2; a++) {
+            res->face_score[f] = NAN;
+            res->face_axis_score[f][a] = NAN;
+            res->face_axis_index[f][a] = -1;
+        }
+}
+
+/* The largest of 6 x 2 x w boundary scores (ss_seam_boundary_scores' layout), with where it is. */
+static void seam_worst(const double *scores, int w, ss_seam_result *res)
+{
+    for (int f = 0; f < 6; f++)
+        for (int a = 0; a < 2; a++) {
+            const double *sc = scores + ((size_t)f * 2 + a) * w;
+            double best = -1.0;
+            int best_b = -1;
+            for (int b = 1; b < w; b++)
+                if (sc[b] > best) {
+                    best = sc[b];
                     best_b = b;
                 }
-            }
             res->face_axis_score[f][a] = best;
             res->face_axis_index[f][a] = best_b;
             if (!(res->face_score[f] >= best))
@@ -89,8 +104,54 @@ ss_status ss_seam_score_image(const double *e, int w, double scale, ss_seam_resu
                 res->index = best_b;
             }
         }
+}
+
+ss_status ss_seam_score_image(const double *e, int w, double scale, ss_seam_result *res, ss_error *err)
+{
+    if (!e || !res || w < 1)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "seam: invalid arguments");
+    seam_clear(res);
+    if (w < SS_SEAM_MIN_WIDTH)
+        return SS_OK;
+    double *scores = malloc(sizeof *scores * 12 * (size_t)w);
+    if (!scores)
+        return ss_error_set(err, SS_ERR_NOMEM, "seam: out of memory for %d-texel profiles", w);
+    ss_status st = ss_seam_boundary_scores(e, w, scale, scores, err);
+    if (st == SS_OK)
+        seam_worst(scores, w, res);
+    free(scores);
+    return st;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+ss_status ss_seam_fixed(const double *scores, int k, int w, ss_seam_result *res, ss_error *err)
+{
+    if (!scores || !res || k < 1 || w < 1)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "seam: invalid arguments");
+    seam_clear(res);
+    if (w < SS_SEAM_MIN_WIDTH)
+        return SS_OK;
+    size_t n = 12 * (size_t)w;
+    double *med = malloc(sizeof *med * n), *v = malloc(sizeof *v * (size_t)k);
+    if (!med || !v) {
+        free(med);
+        free(v);
+        return ss_error_set(err, SS_ERR_NOMEM, "seam: out of memory for %d score sets", k);
     }
-    free(step);
+    for (size_t i = 0; i < n; i++) {
+        for (int j = 0; j < k; j++)
+            v[j] = scores[(size_t)j * n + i];
+        qsort(v, (size_t)k, sizeof *v, cmp_double);
+        med[i] = k % 2 ? v[k / 2] : 0.5 * (v[k / 2 - 1] + v[k / 2]);
+    }
+    seam_worst(med, w, res);
+    free(med);
+    free(v);
     return SS_OK;
 }
 
