@@ -81,8 +81,56 @@ static void check_other_lobes(int small)
     ss_cubemap_free(&src);
 }
 
+/* A small bright light over a dark background: for the texels whose horizon passes through the
+ * light, the pyramid nodes that hold it straddle the horizon. Such a node is kept even when a
+ * constant source gives it no weight, and it is weighted with the horizon ramp (fast_table.h):
+ * measured here, the worst texel of levels 1-3 (karis / hdrp weight) was 28 / 39 % off the
+ * reference with such nodes dropped, 10 / 25 % without the ramp, 5.6 / 13 % with both (convolve,
+ * which refines bright nodes, 0.08 / 0.4 %; what is left is mostly the reference's own: a texel
+ * across the horizon counts whole or not at all, by its centre). */
+static void check_horizon_light(void)
+{
+    const int size = 64;
+    ss_error err;
+    ss_cubemap src;
+    CHECK(ss_cubemap_alloc(&src, size, 1, &err) == SS_OK);
+    for (int f = 0; f < 6; f++)
+        for (int y = 0; y < size; y++)
+            for (int x = 0; x < size; x++) {
+                float *t = ss_cubemap_texel(&src, 0, f, x, y);
+                int light = f == SS_FACE_PZ && x >= 37 && x < 40 && y >= 20 && y < 22;
+                t[0] = t[1] = t[2] = light ? 5000.0f : 0.02f;
+                t[3] = 1.0f;
+            }
+    for (int wgt = 0; wgt < 2; wgt++) {
+        ss_prefilter_options opt;
+        ss_prefilter_options_default(&opt);
+        opt.weight = wgt ? SS_WEIGHT_HDRP : SS_WEIGHT_KARIS;
+        opt.mapping = SS_MAPPING_LINEAR;
+        opt.threads = 2;
+        ss_cubemap ref, out;
+        CHECK(ss_reference(&src, &opt, &ref, &err) == SS_OK);
+        opt.method = SS_METHOD_FAST;
+        CHECK(ss_prefilter(&src, &opt, &out, &err) == SS_OK);
+        double worst = 0;
+        for (int k = 1; k <= 3; k++) {
+            ss_level_metrics m;
+            CHECK(ss_compare_level(&out, &ref, k, &m, &err) == SS_OK);
+            printf("light at the horizon, %s weight, level %d: max_rel %.4f, rel_l1 %.5f\n", wgt ? "hdrp" : "karis", k,
+                   m.max_rel, m.rel_l1);
+            worst = m.max_rel > worst ? m.max_rel : worst;
+        }
+        CHECK_MSG(worst < (wgt ? 0.16 : 0.08), "%s weight: worst texel %.3f off the reference", wgt ? "hdrp" : "karis",
+                  worst);
+        ss_cubemap_free(&ref);
+        ss_cubemap_free(&out);
+    }
+    ss_cubemap_free(&src);
+}
+
 int main(void)
 {
+    check_horizon_light();
     int small = pc_small();
     int psrc = small ? 32 : 64, pout = small ? 8 : 16;
     pc_check_constant(ss_prefilter, SS_METHOD_FAST, SS_LOBE_GGX, psrc, pout, 1e-5);

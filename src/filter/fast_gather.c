@@ -12,7 +12,7 @@ typedef int v8i __attribute__((vector_size(32)));
 
 /* ss_fast_node_weight (fast_table.h) on 8 lanes, given q; the clamps as masks. Pointers,
  * not values: an AVX-sized vector passed by value would change the ABI without AVX. */
-static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, const v8f *pq, v8f *out)
+static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, const v8f *pq, const v8f *ps, v8f *out)
 {
     v8f e = *pe, m = *pm, q = *pq;
     const v8f one = {1, 1, 1, 1, 1, 1, 1, 1}, zero = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -23,11 +23,35 @@ static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, cons
     v8f w = c * iu2 + m * c * we + 2.0f * q * wee;
     v8i keep = (w > zero) & (c > zero);
     *out = (v8f)((v8i)w & keep);
+    /* Nodes across the horizon (a negative share, fast_table.h) take the ramp. */
+    for (int i = 0; i < 8; i++)
+        if ((*ps)[i] < 0.0f)
+            (*out)[i] = ss_horizon_ramp(c[i], m[i], w[i], iu2[i]);
+}
+
+/* ss_hdrp_horizon_ramp_d (fast_table.h) in float. */
+static float hdrp_horizon_ramp(float c, float m, float w, float w0, float iu2, float a2, float scale)
+{
+    float a = sqrtf(1.5f * m * fmaxf(0.0f, 1.0f - c * c) + 1e-30f);
+    if (!(c < a))
+        return c > 0.0f && w > 0.0f ? w : 0.0f;
+    static const float x[2] = {0.33998104f, 0.86113631f}, gw[2] = {0.65214515f, 0.34785485f};
+    if (!(c + a > 0.0f))
+        return 0.0f;
+    float lo = fmaxf(0.0f, c - a), hi = c + a, mid = 0.5f * (lo + hi), half = 0.5f * (hi - lo), mean = 0.0f;
+    for (int i = 0; i < 4; i++) {
+        float t = mid + (i & 1 ? -half : half) * x[i >> 1];
+        mean += gw[i >> 1] * t * 0.5f / (t + sqrtf(t * t * (1.0f - a2) + a2));
+    }
+    mean *= half / (2.0f * a);
+    float rho = fmaxf(0.0f, fminf(1.0f, 0.5f * (c + a) / a)), cm = mean * iu2 * scale, h = (w - w0) * rho * rho;
+    return cm + fmaxf(-cm, fminf(cm, h));
 }
 
 /* GGX hdrp (ss_fast_node_weight_hdrp, fast_table.h, in float): the karis form times Smith's V
  * with the product's derivatives. */
-static inline void hdrp_node_weight8(float k1, float a2, const v8f *pe, const v8f *pm, const v8f *pq, v8f *out)
+static inline void hdrp_node_weight8(float k1, float a2, const v8f *pe, const v8f *pm, const v8f *pq, const v8f *ps,
+                                     v8f *out)
 {
     for (int i = 0; i < 8; i++) {
         float e = (*pe)[i], m = (*pm)[i], q = (*pq)[i];
@@ -39,7 +63,9 @@ static inline void hdrp_node_weight8(float k1, float a2, const v8f *pe, const v8
         float ge = -0.5f * gc, gee = 0.25f * gcc;
         float we = fe * g + f * ge, wee = fee * g + 2.0f * fe * ge + f * gee;
         float w = (f * g + m * c * we + 2.0f * q * wee) / ((float)M_PI * a2);
-        (*out)[i] = c > 0.0f && w > 0.0f ? w : 0.0f;
+        float scale = 1.0f / ((float)M_PI * a2);
+        (*out)[i] = (*ps)[i] < 0.0f ? hdrp_horizon_ramp(c, m, w, f * g * scale, iu2, a2, scale)
+                                    : c > 0.0f && w > 0.0f ? w : 0.0f;
     }
 }
 
@@ -108,10 +134,11 @@ static void gather_texel(const ss_fast_src *s, const ss_fast_level *lv, size_t t
         memcpy(&sw, lv->s + e, sizeof sw);
         v8f wt;
         if (lv->kind == 4)
-            hdrp_node_weight8(k1, lv->k2, &e8, &m, &q, &wt);
+            hdrp_node_weight8(k1, lv->k2, &e8, &m, &q, &sw, &wt);
         else
-            ggx_node_weight8(k1, &e8, &m, &q, &wt);
-        wt *= sw;
+            ggx_node_weight8(k1, &e8, &m, &q, &sw, &wt);
+        for (int i = 0; i < 8; i++)
+            wt[i] *= fabsf(sw[i]);
         for (int i = 0; i < 8; i++) {
             v4f L;
             memcpy(&L, fl[i], sizeof L);

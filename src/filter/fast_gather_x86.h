@@ -48,6 +48,48 @@ AVX2 static inline __m256 keep_lit256(__m256 w, __m256 c)
     return _mm256_and_ps(w, _mm256_cmp_ps(c, _mm256_setzero_ps(), _CMP_GT_OQ));
 }
 
+/* The horizon ramp (kernel_node.h's ss_horizon_ramp) for W = c z: both its pieces, on every
+ * lane, once the caller knows that some lane needs it. */
+#define SS_DEFINE_RAMP(W)                                                                           \
+    AVX2 static inline __m##W ramp##W(__m##W w, __m##W c, __m##W a2, __m##W z)                      \
+    {                                                                                               \
+        const __m##W zero = SS_V(W, setzero_ps)(), one = SS_V(W, set1_ps)(1.0f);                    \
+        __m##W a = SS_V(W, sqrt_ps)(a2);                                                            \
+        __m##W rho = SS_V(W, mul_ps)(SS_V(W, set1_ps)(0.5f), SS_V(W, div_ps)(SS_V(W, add_ps)(c, a), a)); \
+        rho = SS_V(W, max_ps)(SS_V(W, min_ps)(rho, one), zero);                                     \
+        __m##W rr = SS_V(W, mul_ps)(rho, rho);                                                      \
+        __m##W cm = SS_V(W, mul_ps)(SS_V(W, mul_ps)(a, rr), z);                                     \
+        __m##W h = SS_V(W, mul_ps)(SS_V(W, fnmadd_ps)(c, z, w), rr);                                \
+        h = SS_V(W, max_ps)(SS_V(W, min_ps)(h, cm), SS_V(W, sub_ps)(zero, cm));                     \
+        return SS_V(W, add_ps)(cm, h);                                                              \
+    }                                                                                               \
+    /* a^2 = 1.5 m (1 - c^2) (+ 1e-30, as the scalar form), the ramp's half-width squared. */       \
+    AVX2 static inline __m##W ramp_a2_##W(__m##W c, __m##W m)                                       \
+    {                                                                                               \
+        __m##W s2 = SS_V(W, max_ps)(SS_V(W, fnmadd_ps)(c, c, SS_V(W, set1_ps)(1.0f)), SS_V(W, setzero_ps)()); \
+        return SS_V(W, fmadd_ps)(SS_V(W, mul_ps)(SS_V(W, set1_ps)(1.5f), m), s2, SS_V(W, set1_ps)(1e-30f)); \
+    }
+
+SS_DEFINE_RAMP(256)
+
+/* A lane's weight times its share s: w where it and c are positive, or, for a node across the
+ * horizon (s stored negative, fast_table.h), the horizon ramp. The table puts those nodes last
+ * in a texel's run, so few blocks take the ramp. */
+AVX2 static inline __m256 lit256(__m256 w, __m256 c, __m256 m, __m256 z, __m256 s)
+{
+    const __m256 zero = _mm256_setzero_ps();
+    __m256 plain = keep_lit256(_mm256_max_ps(w, zero), c);
+    int hz = _mm256_movemask_ps(s); /* the sign bits */
+    if (!hz)
+        return _mm256_mul_ps(s, plain);
+    __m256 a2 = ramp_a2_256(c, m), as = _mm256_andnot_ps(_mm256_set1_ps(-0.0f), s);
+    __m256 ramp = ramp256(w, c, a2, z);
+    /* the ramp where the scalar form takes it: c < a */
+    ramp = _mm256_blendv_ps(plain, ramp, _mm256_or_ps(_mm256_cmp_ps(c, zero, _CMP_LE_OQ),
+                                                      _mm256_cmp_ps(_mm256_mul_ps(c, c), a2, _CMP_LT_OQ)));
+    return _mm256_mul_ps(as, _mm256_blendv_ps(plain, ramp, s));
+}
+
 /* One block's kernel entries after their records are transposed: R G B, c and the packed (m, a)
  * per lane (fast_table.h), sw the table's shares; the flux weighted by ss_fast_node_weight
  * (fast_table.h) is added to ar, ag, ab.
@@ -63,7 +105,7 @@ AVX2 static inline __m256 keep_lit256(__m256 w, __m256 c)
                                         const float *sw, __m##W *ar, __m##W *ag, __m##W *ab)       \
     {                                                                                               \
         const __m##W quarter = SS_V(W, set1_ps)(0.25f), half = SS_V(W, set1_ps)(0.5f);             \
-        const __m##W one = SS_V(W, set1_ps)(1.0f), zero = SS_V(W, setzero_ps)();                   \
+        const __m##W one = SS_V(W, set1_ps)(1.0f);                                                  \
         const __m##W##i hi16 = SS_V(W, set1_epi32)((int)0xFFFF0000u);                              \
         __m##W m = SS_V(W, castsi##W##_ps)(SS_V(W, and_si##W)(SS_V(W, castps_si##W)(w6), hi16));  \
         __m##W a0 = SS_V(W, castsi##W##_ps)(SS_V(W, slli_epi32)(SS_V(W, castps_si##W)(w6), 16));  \
@@ -85,8 +127,8 @@ AVX2 static inline __m256 keep_lit256(__m256 w, __m256 c)
         __m##W B = SS_V(W, fmsub_ps)(k4, q, SS_V(W, mul_ps)(k2, SS_V(W, mul_ps)(mc, c)));          \
         __m##W C = SS_V(W, mul_ps)(SS_V(W, mul_ps)(k12, c), q);                                    \
         __m##W h = SS_V(W, fmadd_ps)(iu, SS_V(W, fmadd_ps)(iu, C, B), A);                          \
-        __m##W w = SS_V(W, max_ps)(SS_V(W, mul_ps)(SS_V(W, mul_ps)(iu, iu), h), zero);             \
-        __m##W wt = SS_V(W, mul_ps)(SS_V(W, loadu_ps)(sw), keep_lit##W(w, c));                     \
+        __m##W iu2 = SS_V(W, mul_ps)(iu, iu), s = SS_V(W, loadu_ps)(sw);                            \
+        __m##W wt = lit##W(SS_V(W, mul_ps)(iu2, h), c, m, iu2, s);                                  \
         *ar = SS_V(W, fmadd_ps)(wt, r, *ar);                                                       \
         *ag = SS_V(W, fmadd_ps)(wt, g, *ag);                                                       \
         *ab = SS_V(W, fmadd_ps)(wt, b, *ab);                                                       \
@@ -137,6 +179,21 @@ AVX2 static inline __m512 load2r(const float *p0, const float *p1) /* two whole 
 AVX2 static inline __m512 keep_lit512(__m512 w, __m512 c)
 {
     return _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(c, _mm512_setzero_ps(), _CMP_GT_OQ), w);
+}
+
+SS_DEFINE_RAMP(512)
+
+AVX2 static inline __m512 lit512(__m512 w, __m512 c, __m512 m, __m512 z, __m512 s)
+{
+    const __m512 zero = _mm512_setzero_ps();
+    __m512 plain = keep_lit512(_mm512_max_ps(w, zero), c);
+    __mmask16 hz = _mm512_cmp_ps_mask(s, zero, _CMP_LT_OQ);
+    if (!hz)
+        return _mm512_mul_ps(s, plain);
+    __m512 a2 = ramp_a2_512(c, m);
+    __mmask16 near = hz & (_mm512_cmp_ps_mask(c, zero, _CMP_LE_OQ) | _mm512_cmp_ps_mask(_mm512_mul_ps(c, c), a2, _CMP_LT_OQ));
+    __m512 as = _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(s), _mm512_set1_epi32(0x7fffffff)));
+    return _mm512_mul_ps(as, _mm512_mask_mov_ps(plain, near, ramp512(w, c, a2, z)));
 }
 
 SS_DEFINE_TRANSPOSE4(512)

@@ -128,15 +128,16 @@ static int subdivision(const table_ctx *c, double omega, double e)
  * constant source (fast_gather.h: W at the centroid with the tensor's second-order term, times
  * the node's summed solid angle), so a constant probe is reproduced; a level-0 texel: W at its
  * centroid with its moment term, or near a narrow lobe's axis its texel integral. */
-static double node_weight(const table_ctx *c, int p, int f, int x, int y, size_t i, uint32_t gi, const double d[3])
+static double node_weight(const table_ctx *c, int p, int f, int x, int y, size_t i, uint32_t gi, const double d[3],
+                          int horizon)
 {
     const ss_tree_level *L = &c->t->lv[p];
     if (p > 0) {
         const uint32_t *n = c->gnode + SS_FAST_GNODE * ((size_t)gi / 4);
         float om;
         memcpy(&om, n, sizeof om); /* the flux of a constant 1: the summed solid angle */
-        double w = c->kind == 1   ? ss_fast_node_weight(c->k1, d, n)
-                   : c->kind == 4 ? ss_fast_node_weight_hdrp(c->k1, c->k2, d, n)
+        double w = c->kind == 1   ? ss_fast_node_weight(c->k1, d, n, horizon)
+                   : c->kind == 4 ? ss_fast_node_weight_hdrp(c->k1, c->k2, d, n, horizon)
                                   : ss_fast_node_weight_ramp(c->k1, d, n);
         return w * om;
     }
@@ -206,11 +207,20 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                     if (keep > 0) {
                         size_t pi = ss_fast_pyramid_index(c->off, p, L->w, f, x, y);
                         uint32_t gi = (uint32_t)(4 * (pi - (p ? c->off[1] : 0))); /* fast_table.h */
-                        double wgt = sh * keep * node_weight(c, p, f, x, y, i, gi, d);
-                        if (wgt > 0) {
+                        /* A GGX node across the horizon of d: weighted with the horizon ramp,
+                         * its share stored negative (fast_table.h). */
+                        int hz = p > 0 && hi > HALF_PI && (c->kind == 1 || c->kind == 4);
+                        double wgt = sh * keep * node_weight(c, p, f, x, y, i, gi, d, hz);
+                        /* A coarse node is kept even where a constant source gives it no
+                         * weight (its centre below the horizon of d): the run time weights it
+                         * at its flux centroid, which a bright source in its upper part lifts
+                         * above the horizon. Dropped, such a node lost a low sun as d's horizon
+                         * passed it (a dark line, -15 % of the LD, on blender_sunrise rotated
+                         * 41 degrees, level 2 of 128). */
+                        if (wgt > 0 || p > 0) {
                             /* Level 0 is uniform inside each texel: its weight is final, and
                              * it multiplies the texel's radiance. */
-                            push(out, gi, p == 0 ? wgt : sh * keep, p == 0);
+                            push(out, gi, p == 0 ? wgt : hz ? -sh * keep : sh * keep, p == 0 ? 1 : hz ? 2 : 0);
                             den += wgt;
                         }
                         if (keep >= 1.0)
@@ -345,7 +355,7 @@ static int canonical(int w, int x, int y, int *cx, int *cy)
 #define CHUNK 8 /* canonical texels per job */
 
 typedef struct texel_cut {
-    uint32_t first, count, nfixed; /* entries in its chunk's list */
+    uint32_t first, count, nfixed, nhorizon; /* entries in its chunk's list */
     float inv_den;
 } texel_cut;
 
@@ -378,10 +388,11 @@ static void chunk_job(void *vctx, int j)
         double den = cut(c, d, e);
         if (e->fail)
             return;
-        size_t nf = 0;
+        size_t nf = 0, nh = 0;
         for (size_t i = n0; i < e->n; i++)
-            nf += e->fixed[i];
-        s->tc[k] = (texel_cut){(uint32_t)n0, (uint32_t)(e->n - n0), (uint32_t)nf, den > 0 ? (float)(1.0 / den) : 0.0f};
+            nf += e->fixed[i] == 1, nh += e->fixed[i] == 2;
+        s->tc[k] = (texel_cut){(uint32_t)n0, (uint32_t)(e->n - n0), (uint32_t)nf, (uint32_t)nh,
+                               den > 0 ? (float)(1.0 / den) : 0.0f};
     }
 }
 
@@ -399,14 +410,18 @@ static void assemble_job(void *vctx, int y)
         const texel_cut *tc = &s->tc[k];
         const entries *e = &c->rows[k / CHUNK];
         size_t pos = lv->start[t], fpos = pos, kpos = pos + tc->nfixed;
+        size_t hpos = pos + tc->count - tc->nhorizon, end = hpos + tc->nhorizon;
         lv->split[t] = (uint32_t)kpos;
         lv->inv_den[t] = tc->inv_den;
+        /* Fixed entries, then the kernel entries, then those across the horizon: few blocks
+         * then hold a lane that takes the ramp. */
         for (size_t j = tc->first; j < (size_t)tc->first + tc->count; j++) {
-            int fixed = e->fixed[j];
-            size_t dst = fixed ? fpos++ : kpos++;
-            lv->idx[dst] = g ? sym_index(&s->st, c->t, c->off, g, e->idx[j], fixed) : e->idx[j];
+            int kind = e->fixed[j];
+            size_t dst = kind == 1 ? fpos++ : kind == 2 ? hpos++ : kpos++;
+            lv->idx[dst] = g ? sym_index(&s->st, c->t, c->off, g, e->idx[j], kind == 1) : e->idx[j];
             lv->s[dst] = e->s[j];
         }
+        kpos = end;
         /* Zero weights on a copy of the last node (finite, so 0 W L = 0). */
         for (pos = kpos; pos < lv->start[t + 1]; pos++) {
             lv->idx[pos] = lv->idx[pos - 1];

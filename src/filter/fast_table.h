@@ -7,7 +7,9 @@
  * weight does not depend on the radiance: s is the texel's integral of W times its share of the
  * cut, and it multiplies the texel's radiance L (the source texel itself). Kernel entries
  * [split, next start) are coarser nodes, in whole blocks of SS_FAST_BLOCK (padded with zero
- * weights): s is the node's share of the cut, and the run time
+ * weights): s is the node's share of the cut (stored negative for a GGX node across the horizon
+ * of the texel's direction, which the run time weights with the horizon ramp, kernel_node.h;
+ * those come last in the run), and the run time
  * evaluates W at the node's luminous-flux centroid with its flux second moment, so a bright
  * texel inside a coarse node is weighted where it is (the default method's treatment, made
  * into a gather). inv_den is 1 / sum of the weights at the solid-angle centroids: the
@@ -54,7 +56,8 @@ static inline float ss_bf16_lo(uint32_t w)
     return f;
 }
 
-/* The node's kernel weight at direction d: W + m c W_e + 2 q W_ee with q = r^T T r, r = d - c,
+/* The node's kernel weight at direction d (with the horizon ramp where horizon is set):
+ * W + m c W_e + 2 q W_ee with q = r^T T r, r = d - c,
  * the second-order expansion of the mean of W = c / (1 + k1 e)^2 over the node's flux. With T as
  * above and r.c = -e/2: q = (m / 2) e (1 - e/4) + (r.a)^2 - (r.(c x a))^2 (r, not d: the bfloat16 a is
  * tangent only to 2^-9, and d.a = r.a + c.a would carry that into near nodes' q, where r is
@@ -78,14 +81,24 @@ static inline void ss_fast_node_terms(const double d[3], const uint32_t *n, doub
     *q = 0.5 * *m * *e * (1.0 - 0.25 * *e) + da * da - dg * dg;
 }
 
-static inline double ss_fast_node_weight(float k1, const double d[3], const uint32_t *n)
+/* kernel_node.h's ss_horizon_ramp in double, for the tables' normalisation. */
+static inline double ss_horizon_ramp_d(double c, double m, double w, double z)
+{
+    double a = sqrt(1.5 * m * fmax(0.0, 1.0 - c * c) + 1e-30);
+    if (!(c < a))
+        return c > 0 && w > 0 ? w : 0.0;
+    double rho = fmax(0.0, fmin(1.0, 0.5 * (c + a) / a)), cm = a * rho * rho * z, h = (w - c * z) * rho * rho;
+    return cm + fmax(-cm, fmin(cm, h));
+}
+
+static inline double ss_fast_node_weight(float k1, const double d[3], const uint32_t *n, int horizon)
 {
     double e, m, q;
     ss_fast_node_terms(d, n, &e, &m, &q);
     double c = 1.0 - 0.5 * e, iu = 1.0 / (1.0 + k1 * e), iu2 = iu * iu, iu3 = iu2 * iu;
     double we = -0.5 * iu2 - 2.0 * k1 * c * iu3, wee = 2.0 * k1 * iu3 + 6.0 * (double)k1 * k1 * c * iu2 * iu2;
     double w = c * iu2 + m * c * we + 2.0 * q * wee;
-    return c > 0 && w > 0 ? w : 0.0;
+    return horizon ? ss_horizon_ramp_d(c, m, w, iu2) : c > 0 && w > 0 ? w : 0.0;
 }
 
 /* GGX with the hdrp weight, D V (n.l): W = f g with f = c / u^2 (karis) and g the
@@ -109,14 +122,41 @@ static inline void ss_fast_hdrp_kernel(float k1, float k2, double e, double *w, 
     *wee = (fee * g + 2.0 * fe * ge + f * gee) * scale;
 }
 
-static inline double ss_fast_node_weight_hdrp(float k1, float k2, const double d[3], const uint32_t *n)
+/* The horizon ramp of the hdrp weight, whose W / c = D V is not smooth there (V ~ 1 / (2 c) down
+ * to c ~ alpha): the mean of c V(c) over the node's range of c (kernel_node.h's ss_horizon_ramp;
+ * V(c) = 0.5 / (c + sqrt(c^2 (1 - a2) + a2)), a2 = alpha^2) by 4-point Gauss-Legendre over the
+ * part above the horizon, times D's iu^2 and scale; w0 is the zeroth-order term at c. */
+static inline double ss_hdrp_horizon_ramp_d(double c, double m, double w, double w0, double iu2, double a2,
+                                            double scale)
+{
+    double a = sqrt(1.5 * m * fmax(0.0, 1.0 - c * c) + 1e-30);
+    if (!(c < a))
+        return c > 0 && w > 0 ? w : 0.0;
+    static const double x[2] = {0.33998104358485626, 0.86113631159405258}, gw[2] = {0.65214515486254614, 0.34785484513745386};
+    if (!(c + a > 0.0))
+        return 0.0;
+    double lo = fmax(0.0, c - a), hi = c + a, mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo), mean = 0.0;
+    for (int i = 0; i < 4; i++) {
+        double t = mid + (i & 1 ? -half : half) * x[i >> 1];
+        mean += gw[i >> 1] * t * 0.5 / (t + sqrt(t * t * (1.0 - a2) + a2));
+    }
+    mean *= half / (2.0 * a);
+    double rho = fmax(0.0, fmin(1.0, 0.5 * (c + a) / a)), cm = mean * iu2 * scale, h = (w - w0) * rho * rho;
+    return cm + fmax(-cm, fmin(cm, h));
+}
+
+static inline double ss_fast_node_weight_hdrp(float k1, float k2, const double d[3], const uint32_t *n, int horizon)
 {
     double e, m, q, w, we, wee;
     ss_fast_node_terms(d, n, &e, &m, &q);
-    double c = 1.0 - 0.5 * e;
+    double c = 1.0 - 0.5 * e, w0;
     ss_fast_hdrp_kernel(k1, k2, e, &w, &we, &wee);
+    w0 = w;
     w += m * c * we + 2.0 * q * wee;
-    return c > 0 && w > 0 ? w : 0.0;
+    if (!horizon)
+        return c > 0 && w > 0 ? w : 0.0;
+    double iu = 1.0 / (1.0 + k1 * e);
+    return ss_hdrp_horizon_ramp_d(c, m, w, w0, iu * iu, k2, 1.0 / (M_PI * k2));
 }
 
 /* A level-0 texel's hdrp weight with its moment m (texel_sum.c's ss_kernel_eval_node form:

@@ -85,6 +85,30 @@ static inline float fast_sqrtf(float x)
     return x * r;
 }
 
+/* The horizon ramp of a node whose kernel is W = c Z near n's horizon (Z smooth there: GGX's
+ * 1 / (1 + k1 e)^2, times Smith's V for the hdrp weight): w is the node's second-order weight
+ * (W + its node terms, at the flux centroid's c), z the kernel's Z there, m the flux second
+ * moment. c spreads over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2), across which
+ * max(c, 0) has its kink: the zeroth-order term becomes the mean of max(c, 0) over the range,
+ * a rho^2 (rho: the part of the range above the horizon), and the node terms are scaled by
+ * rho^2 and bounded by it, as Charlie's (below). Where c >= a: w where it and c are positive,
+ * the bits of the weight without the ramp. A point-like weight at the centroid is the lower
+ * bound of the mean (max is convex): a bright light crossing the horizon of d was missed by
+ * up to 18 % of a dark texel's LD (pmndrs_studio, level 3 of 128, docs/fast.md). */
+static inline float ss_horizon_ramp(float c, float m, float w, float z)
+{
+    float s2 = 1.0f - c * c;
+    float a = fast_sqrtf(1.5f * m * pick(s2 > 0.0f, s2, 0.0f) + 1e-30f);
+    float rho = 0.5f * (c + a) / a;
+    rho = pick(rho < 1.0f, rho, 1.0f);
+    rho = pick(rho > 0.0f, rho, 0.0f);
+    float cm = a * rho * rho * z, h = (w - c * z) * rho * rho;
+    h = pick(h < cm, h, cm);
+    h = pick(h > -cm, h, -cm);
+    float plain = pick((w > 0.0f) & (c > 0.0f), w, 0.0f);
+    return pick(c < a, cm + h, plain);
+}
+
 /* Charlie W = c g, g = (e/2)^p = sin^2(theta_h)^(1/(2 alpha)) (Estevez & Kulla 2017, up to the
  * constant of ss_lobe_weight), as exp(p log(e/2)) with the exponent clamped at -80 as
  * ss_lobe_weight does. With W_e = g (p c / e - 1/2) and W_ee = g p (p c - 1 - e/2) / e^2,

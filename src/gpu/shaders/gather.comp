@@ -34,7 +34,7 @@ layout(push_constant) uniform P {
 } pc;
 
 // ggx_node_weight8 of fast_gather.c, one lane.
-float node_weight(float k1, float e, float m, float q)
+float node_weight(float k1, float e, float m, float q, bool horizon)
 {
     precise float c = 1.0 - 0.5 * e;
     precise float iu = 1.0 / (1.0 + k1 * e);
@@ -42,7 +42,15 @@ float node_weight(float k1, float e, float m, float q)
     precise float we = -0.5 * iu2 - 2.0 * k1 * c * iu3;
     precise float wee = 2.0 * k1 * iu3 + 6.0 * k1 * k1 * c * iu2 * iu2;
     precise float w = c * iu2 + m * c * we + 2.0 * q * wee;
-    return w > 0.0 && c > 0.0 ? w : 0.0;
+    // The horizon ramp (kernel_node.h's ss_horizon_ramp) where the node's flux straddles the
+    // horizon: the mean of max(c, 0) over c +- a, a^2 = 1.5 m (1 - c^2).
+    precise float a2 = 1.5 * m * max(1.0 - c * c, 0.0) + 1e-30;
+    if (!horizon || (c > 0.0 && c * c >= a2))
+        return w > 0.0 && c > 0.0 ? w : 0.0;
+    precise float a = sqrt(a2);
+    precise float rho = clamp(0.5 * ((c + a) / a), 0.0, 1.0), rr = rho * rho;
+    precise float cm = a * rr * iu2, h = (w - c * iu2) * rr;
+    return cm + clamp(h, -cm, cm);
 }
 
 void main()
@@ -90,7 +98,8 @@ void main()
             precise float m = uintBitsToFloat(n6 & 0xFFFF0000u);
             precise float ee = rx * rx + ry * ry + rz * rz;
             precise float q = 0.5 * m * ee * (1.0 - 0.25 * ee) + da * da - dg * dg;
-            precise float wj = node_weight(pc.k1, ee, m, q) * sw(pc.ent0 + e + j);
+            precise float sj = sw(pc.ent0 + e + j); // negative: a node across the horizon
+            precise float wj = node_weight(pc.k1, ee, m, q, sj < 0.0) * abs(sj);
             wt[j] = wj;
             fl[j] = vec3(v0, v1, v2);
         }
