@@ -29,25 +29,6 @@ static inline void ggx_node_weight8(float k1, const v8f *pe, const v8f *pm, cons
             (*out)[i] = ss_horizon_ramp(c[i], m[i], w[i], iu2[i]);
 }
 
-/* ss_hdrp_horizon_ramp_d (fast_table.h) in float. */
-static float hdrp_horizon_ramp(float c, float m, float w, float w0, float iu2, float a2, float scale)
-{
-    float a = sqrtf(1.5f * m * fmaxf(0.0f, 1.0f - c * c) + 1e-30f);
-    if (!(c < a))
-        return c > 0.0f && w > 0.0f ? w : 0.0f;
-    static const float x[2] = {0.33998104f, 0.86113631f}, gw[2] = {0.65214515f, 0.34785485f};
-    if (!(c + a > 0.0f))
-        return 0.0f;
-    float lo = fmaxf(0.0f, c - a), hi = c + a, mid = 0.5f * (lo + hi), half = 0.5f * (hi - lo), mean = 0.0f;
-    for (int i = 0; i < 4; i++) {
-        float t = mid + (i & 1 ? -half : half) * x[i >> 1];
-        mean += gw[i >> 1] * t * 0.5f / (t + sqrtf(t * t * (1.0f - a2) + a2));
-    }
-    mean *= half / (2.0f * a);
-    float rho = fmaxf(0.0f, fminf(1.0f, 0.5f * (c + a) / a)), cm = mean * iu2 * scale, h = (w - w0) * rho * rho;
-    return cm + fmaxf(-cm, fminf(cm, h));
-}
-
 /* GGX hdrp (ss_fast_node_weight_hdrp, fast_table.h, in float): the karis form times Smith's V
  * with the product's derivatives. */
 static inline void hdrp_node_weight8(float k1, float a2, const v8f *pe, const v8f *pm, const v8f *pq, const v8f *ps,
@@ -64,7 +45,8 @@ static inline void hdrp_node_weight8(float k1, float a2, const v8f *pe, const v8
         float we = fe * g + f * ge, wee = fee * g + 2.0f * fe * ge + f * gee;
         float w = (f * g + m * c * we + 2.0f * q * wee) / ((float)M_PI * a2);
         float scale = 1.0f / ((float)M_PI * a2);
-        (*out)[i] = (*ps)[i] < 0.0f ? hdrp_horizon_ramp(c, m, w, f * g * scale, iu2, a2, scale)
+        /* across the horizon: fast_table.h's ramp (in double; this path is scalar anyway) */
+        (*out)[i] = (*ps)[i] < 0.0f ? (float)ss_hdrp_horizon_ramp_d(c, m, w, f * g * scale, iu2, a2, scale)
                                     : c > 0.0f && w > 0.0f ? w : 0.0f;
     }
 }
