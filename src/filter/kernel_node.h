@@ -85,10 +85,10 @@ static inline float fast_sqrtf(float x)
     return x * r;
 }
 
-/* The horizon ramp of a node whose kernel is W = c Z near n's horizon (Z smooth there: GGX's
- * 1 / (1 + k1 e)^2, times Smith's V for the hdrp weight): w is the node's second-order weight
- * (W + its node terms, at the flux centroid's c), z the kernel's Z there, m the flux second
- * moment. c spreads over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2), across which
+/* The horizon ramp of a node whose kernel is W = c Z near n's horizon (Z smooth there: GGX
+ * karis's 1 / (1 + k1 e)^2; the hdrp weight, whose Z is not, has its own in fast_table.h): w is
+ * the node's second-order weight (W + its node terms, at the flux centroid's c), z the kernel's
+ * Z there, m the flux second moment. c spreads over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2), across which
  * max(c, 0) has its kink: the zeroth-order term becomes the mean of max(c, 0) over the range,
  * a rho^2 (rho: the part of the range above the horizon), and the node terms are scaled by
  * rho^2 and bounded by it, as Charlie's (below). Where c >= a: w where it and c are positive,

@@ -94,13 +94,13 @@ ss_status ss_compare_level(const ss_cubemap *out, const ss_cubemap *ref, int lev
     m->mean_ref = sum_ref / omega;
     m->energy = energy_of(m->mean, level == 0 ? m->mean : ss_level_mean_luminance(out, 0));
     m->energy_ref = energy_of(m->mean_ref, level == 0 ? m->mean_ref : ss_level_mean_luminance(ref, 0));
-    double floor = SS_MAX_REL_FLOOR * fabs(m->mean_ref), maxrel = 0.0;
+    double dark = SS_MAX_REL_FLOOR * fabs(m->mean_ref), maxrel = 0.0;
     for (int y = 0; y < w; y++)
         for (int x = 0; x < w; x++)
             for (int f = 0; f < 6; f++) {
                 double yr = ss_luma(ss_cubemap_texel(ref, level, f, x, y));
                 double r = fabs(ss_luma(ss_cubemap_texel(out, level, f, x, y)) - yr) / fabs(yr);
-                if (fabs(yr) > floor && (r > maxrel || r != r))
+                if (fabs(yr) > dark && (r > maxrel || r != r))
                     maxrel = r;
             }
     m->max_rel = maxrel;
