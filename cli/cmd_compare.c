@@ -15,7 +15,8 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: splitsum compare TEST REFERENCE [--json] [--channels]\n"
             "  Per-level metrics of TEST against REFERENCE (same face size and level count):\n"
-            "  rel_l1, RMSE, max abs error (luminance), energy of both, seam score of the error\n"
+            "  rel_l1, RMSE, max abs and max relative error (luminance; the worst texel), energy\n"
+            "  of both, seam score of the error\n"
             "  (levels >= 32 wide; with the face it came from and the +X / -X faces' scores) and\n"
             "  the face-edge continuity of TEST. Definitions and the JSON schema: docs/metrics.md.\n"
             "  --json      print one JSON object instead of the table\n"
