@@ -167,9 +167,8 @@ static int run(const char *map, const ss_load_options *lo, ss_prefilter_options 
             rc = 1;
             break;
         }
-        double wt = m.max_rel;
         printf("%5d %5d  %.5f  %.6f  %.6f   %5.2f  %5.2f  %5.2f    %.5f", k, m.width, m.rel_l1, m.energy,
-               m.energy_ref, m.seam.score, m.edge.score, m.edge_ref.score, wt);
+               m.energy_ref, m.seam.score, m.edge.score, m.edge_ref.score, m.max_rel);
         if (m.width >= SS_SEAM_MIN_WIDTH)
             printf("  %d %s %d", m.seam.face, m.seam.axis == SS_SEAM_COLUMNS ? "col" : "row", m.seam.index);
         printf("\n");
@@ -177,20 +176,12 @@ static int run(const char *map, const ss_load_options *lo, ss_prefilter_options 
             worst = m.rel_l1;
         if (k > 0 && fabs(m.energy / m.energy_ref - 1) > worst_e)
             worst_e = fabs(m.energy / m.energy_ref - 1);
-        if (k > 0 && wt > worst_t)
-            worst_t = wt;
-        if (scores && k > 0 && m.width >= SS_SEAM_MIN_WIDTH) {
-            size_t n = (size_t)6 * m.width * m.width;
-            double *e = malloc(sizeof *e * n);
-            for (size_t i = 0; e && i < n; i++) {
-                const float *a = out.level[k] + 4 * i, *b = ref.level[k] + 4 * i;
-                e[i] = SS_LUMA_R * (a[0] - b[0]) + SS_LUMA_G * (a[1] - b[1]) + SS_LUMA_B * (a[2] - b[2]);
-            }
-            if (!e || ss_seam_boundary_scores(e, m.width, m.mean_ref, scores[k], &err) != SS_OK) {
-                fprintf(stderr, "%s\n", e ? err.message : "out of memory");
-                rc = 1;
-            }
-            free(e);
+        if (k > 0 && m.max_rel > worst_t)
+            worst_t = m.max_rel;
+        if (scores && k > 0 && m.width >= SS_SEAM_MIN_WIDTH &&
+            ss_seam_level_scores(&out, &ref, k, scores[k], &err) != SS_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            rc = 1;
         }
     }
     printf("worst rel_l1 %.5f, worst energy deviation %.5f, worst texel %.5f (levels >= 1)\n", worst, worst_e, worst_t);
@@ -263,36 +254,33 @@ int main(int argc, char **argv)
     }
     if (rotations < 1)
         return run(map, &lo, opt, cache_dir, reps, NULL);
-    /* One block of 12 w scores per turn and level (level k of width w = size >> k). */
+    /* Per level k (w = size >> k wide), the turns' blocks of 12 w scores one after another, as
+     * ss_seam_fixed reads them. */
     int size = opt.size, nlev = 0;
     while ((size >> nlev) >= SS_SEAM_MIN_WIDTH)
         nlev++;
-    double **per = calloc((size_t)rotations * nlev, sizeof *per);
-    int rc = per ? 0 : 1;
-    for (int j = 0; j < rotations * nlev && rc == 0; j++)
-        if (!(per[j] = malloc(sizeof **per * 12 * (size_t)(size >> (j % nlev)))))
+    double *per[SS_MAX_LEVELS] = {NULL}, *turn[SS_MAX_LEVELS] = {NULL};
+    int rc = 0;
+    for (int k = 1; k < nlev && rc == 0; k++)
+        if (!(per[k] = malloc(sizeof *per[k] * 12 * (size_t)(size >> k) * rotations)))
             rc = 1;
     for (int i = 0; i < rotations && rc == 0; i++) {
         lo.rotate_deg = 90.0 * i / rotations;
         printf("== turned %g degrees about +Y\n", lo.rotate_deg);
-        rc = run(map, &lo, opt, cache_dir, i == 0 ? reps : 0, per + (size_t)i * nlev);
+        for (int k = 1; k < nlev; k++)
+            turn[k] = per[k] + (size_t)i * 12 * (size >> k);
+        rc = run(map, &lo, opt, cache_dir, i == 0 ? reps : 0, turn);
     }
     for (int k = 1; k < nlev && rc == 0; k++) {
-        int w = size >> k;
-        double *all = malloc(sizeof *all * 12 * (size_t)w * rotations);
         ss_seam_result r;
         ss_error err;
-        for (int i = 0; all && i < rotations; i++)
-            memcpy(all + (size_t)i * 12 * w, per[(size_t)i * nlev + k], sizeof *all * 12 * (size_t)w);
-        if (!all || ss_seam_fixed(all, rotations, w, &r, &err) != SS_OK)
+        if (ss_seam_fixed(per[k], rotations, size >> k, &r, &err) != SS_OK)
             rc = 1;
         else
-            printf("level %d (%d wide): fixed-position seam over %d turns %.2f at %d %s %d\n", k, w, rotations, r.score,
-                   r.face, r.axis == SS_SEAM_COLUMNS ? "col" : "row", r.index);
-        free(all);
+            printf("level %d (%d wide): fixed-position seam over %d turns %.2f at %d %s %d\n", k, size >> k, rotations,
+                   r.score, r.face, r.axis == SS_SEAM_COLUMNS ? "col" : "row", r.index);
     }
-    for (int j = 0; per && j < rotations * nlev; j++)
-        free(per[j]);
-    free(per);
+    for (int k = 0; k < nlev; k++)
+        free(per[k]);
     return rc;
 }

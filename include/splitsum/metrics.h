@@ -98,6 +98,11 @@ ss_status ss_seam_score_image(const double *e, int w, double scale, ss_seam_resu
  * (b = 0 is NaN); 12 w doubles, w >= 2. */
 ss_status ss_seam_boundary_scores(const double *e, int w, double scale, double *scores, ss_error *err);
 
+/* The same for level `level` of out against ref (E = Y_out - Y_ref, scale mean Y_ref, as
+ * ss_seam_score): 12 w doubles for a level w wide, w >= 2. */
+ss_status ss_seam_level_scores(const ss_cubemap *out, const ss_cubemap *ref, int level, double *scores,
+                               ss_error *err);
+
 /* The fixed-position seam of k error images of the same method on k turned copies of one
  * environment (e.g. turned about +Y by 90 i / k degrees): scores holds k blocks of 12 w boundary
  * scores (ss_seam_boundary_scores); each boundary's median over the k blocks, then the largest,

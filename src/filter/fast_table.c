@@ -220,7 +220,7 @@ static double cut(const table_ctx *c, const double d[3], entries *out)
                         if (wgt > 0 || p > 0) {
                             /* Level 0 is uniform inside each texel: its weight is final, and
                              * it multiplies the texel's radiance. */
-                            push(out, gi, p == 0 ? wgt : hz ? -sh * keep : sh * keep, p == 0 ? 1 : hz ? 2 : 0);
+                            push(out, gi, p == 0 ? wgt : hz ? -sh * keep : sh * keep, p == 0);
                             den += wgt;
                         }
                         if (keep >= 1.0)
@@ -390,7 +390,7 @@ static void chunk_job(void *vctx, int j)
             return;
         size_t nf = 0, nh = 0;
         for (size_t i = n0; i < e->n; i++)
-            nf += e->fixed[i] == 1, nh += e->fixed[i] == 2;
+            nf += e->fixed[i], nh += !e->fixed[i] && e->s[i] < 0; /* across the horizon: s < 0 */
         s->tc[k] = (texel_cut){(uint32_t)n0, (uint32_t)(e->n - n0), (uint32_t)nf, (uint32_t)nh,
                                den > 0 ? (float)(1.0 / den) : 0.0f};
     }
@@ -416,14 +416,13 @@ static void assemble_job(void *vctx, int y)
         /* Fixed entries, then the kernel entries, then those across the horizon: few blocks
          * then hold a lane that takes the ramp. */
         for (size_t j = tc->first; j < (size_t)tc->first + tc->count; j++) {
-            int kind = e->fixed[j];
-            size_t dst = kind == 1 ? fpos++ : kind == 2 ? hpos++ : kpos++;
-            lv->idx[dst] = g ? sym_index(&s->st, c->t, c->off, g, e->idx[j], kind == 1) : e->idx[j];
+            int fixed = e->fixed[j];
+            size_t dst = fixed ? fpos++ : e->s[j] < 0 ? hpos++ : kpos++;
+            lv->idx[dst] = g ? sym_index(&s->st, c->t, c->off, g, e->idx[j], fixed) : e->idx[j];
             lv->s[dst] = e->s[j];
         }
-        kpos = end;
         /* Zero weights on a copy of the last node (finite, so 0 W L = 0). */
-        for (pos = kpos; pos < lv->start[t + 1]; pos++) {
+        for (pos = end; pos < lv->start[t + 1]; pos++) {
             lv->idx[pos] = lv->idx[pos - 1];
             lv->s[pos] = 0.0f;
         }

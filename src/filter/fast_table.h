@@ -81,13 +81,22 @@ static inline void ss_fast_node_terms(const double d[3], const uint32_t *n, doub
     *q = 0.5 * *m * *e * (1.0 - 0.25 * *e) + da * da - dg * dg;
 }
 
+/* kernel_node.h's horizon_spread in double: the half-width a of the node's range of n.l, and
+ * rho, the part of the range above the horizon. */
+static inline double ss_horizon_spread_d(double c, double m, double *rho)
+{
+    double a = sqrt(1.5 * m * fmax(0.0, 1.0 - c * c) + 1e-30);
+    *rho = fmax(0.0, fmin(1.0, 0.5 * (c + a) / a));
+    return a;
+}
+
 /* kernel_node.h's ss_horizon_ramp in double, for the tables' normalisation. */
 static inline double ss_horizon_ramp_d(double c, double m, double w, double z)
 {
-    double a = sqrt(1.5 * m * fmax(0.0, 1.0 - c * c) + 1e-30);
+    double rho, a = ss_horizon_spread_d(c, m, &rho);
     if (!(c < a))
         return c > 0 && w > 0 ? w : 0.0;
-    double rho = fmax(0.0, fmin(1.0, 0.5 * (c + a) / a)), cm = a * rho * rho * z, h = (w - c * z) * rho * rho;
+    double cm = a * rho * rho * z, h = (w - c * z) * rho * rho;
     return cm + fmax(-cm, fmin(cm, h));
 }
 
@@ -129,7 +138,7 @@ static inline void ss_fast_hdrp_kernel(float k1, float k2, double e, double *w, 
 static inline double ss_hdrp_horizon_ramp_d(double c, double m, double w, double w0, double iu2, double a2,
                                             double scale)
 {
-    double a = sqrt(1.5 * m * fmax(0.0, 1.0 - c * c) + 1e-30);
+    double rho, a = ss_horizon_spread_d(c, m, &rho);
     if (!(c < a))
         return c > 0 && w > 0 ? w : 0.0;
     static const double x[2] = {0.33998104358485626, 0.86113631159405258}, gw[2] = {0.65214515486254614, 0.34785484513745386};
@@ -141,7 +150,7 @@ static inline double ss_hdrp_horizon_ramp_d(double c, double m, double w, double
         mean += gw[i >> 1] * t * 0.5 / (t + sqrt(t * t * (1.0 - a2) + a2));
     }
     mean *= half / (2.0 * a);
-    double rho = fmax(0.0, fmin(1.0, 0.5 * (c + a) / a)), cm = mean * iu2 * scale, h = (w - w0) * rho * rho;
+    double cm = mean * iu2 * scale, h = (w - w0) * rho * rho;
     return cm + fmax(-cm, fmin(cm, h));
 }
 

@@ -85,23 +85,35 @@ static inline float fast_sqrtf(float x)
     return x * r;
 }
 
-/* The horizon ramp of a node whose kernel is W = c Z near n's horizon (Z smooth there: GGX
- * karis's 1 / (1 + k1 e)^2; the hdrp weight, whose Z is not, has its own in fast_table.h): w is
- * the node's second-order weight (W + its node terms, at the flux centroid's c), z the kernel's
- * Z there, m the flux second moment. c spreads over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2), across which
- * max(c, 0) has its kink: the zeroth-order term becomes the mean of max(c, 0) over the range,
- * a rho^2 (rho: the part of the range above the horizon), and the node terms are scaled by
- * rho^2 and bounded by it, as Charlie's (below). Where c >= a: w where it and c are positive,
- * the bits of the weight without the ramp. A point-like weight at the centroid is the lower
- * bound of the mean (max is convex): a bright light crossing the horizon of d was missed by
- * up to 18 % of a dark texel's LD (pmndrs_studio, level 3 of 128, docs/fast.md). */
-static inline float ss_horizon_ramp(float c, float m, float w, float z)
+/* The horizon of a node whose flux centroid has n.l = c and flux second moment m: c spreads
+ * over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2); rho is the part of that range
+ * above the horizon. Charlie's node weight and the GGX ramp below share it. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline float horizon_spread(float c, float m, float *rho)
 {
     float s2 = 1.0f - c * c;
     float a = fast_sqrtf(1.5f * m * pick(s2 > 0.0f, s2, 0.0f) + 1e-30f);
-    float rho = 0.5f * (c + a) / a;
-    rho = pick(rho < 1.0f, rho, 1.0f);
-    rho = pick(rho > 0.0f, rho, 0.0f);
+    float r = 0.5f * (c + a) / a;
+    r = pick(r < 1.0f, r, 1.0f);
+    *rho = pick(r > 0.0f, r, 0.0f);
+    return a;
+}
+
+/* The horizon ramp of a node whose kernel is W = c Z near n's horizon (Z smooth there: GGX
+ * karis's 1 / (1 + k1 e)^2; the hdrp weight, whose Z is not, has its own in fast_table.h): w is
+ * the node's second-order weight (W + its node terms, at the flux centroid's c), z the kernel's
+ * Z there, m the flux second moment. Across the node's range of c (horizon_spread) max(c, 0)
+ * has its kink: the zeroth-order term becomes the mean of max(c, 0) over the range, a rho^2,
+ * and the node terms are scaled by rho^2 and bounded by it, as Charlie's (below). Where
+ * c >= a: w where it and c are positive, the bits of the weight without the ramp. A point-like
+ * weight at the centroid is the lower bound of the mean (max is convex): a bright light crossing
+ * the horizon of d was missed by up to 18 % of a dark texel's LD (pmndrs_studio, level 3 of
+ * 128, docs/fast.md). */
+static inline float ss_horizon_ramp(float c, float m, float w, float z)
+{
+    float rho, a = horizon_spread(c, m, &rho);
     float cm = a * rho * rho * z, h = (w - c * z) * rho * rho;
     h = pick(h < cm, h, cm);
     h = pick(h > -cm, h, -cm);
@@ -133,15 +145,10 @@ static inline float ss_charlie_node_weight(float p, float e, float m)
     t = pick(t < 0.0f, t, 0.0f);
     float g = fast_expf(t);
     float h = 0.25f * m * ((4.0f * p / es) * ((1.0f - 0.25f * e) * (p * c - 1.0f - 0.5f * e) + c * c) - 2.0f * c);
-    /* The horizon: c spreads over [c - a, c + a], a^2 = 3 var(n.l) = 3 (m/2) (1 - c^2), and the
-     * kink of max(c, 0) there is convex while the lobe just above it is concave: the mean of
-     * max(c, 0) over that range, R = a rho^2 (rho: the part of the range above the horizon),
-     * and the Laplacian term for the part above, rho^2 h. */
-    float s2 = 1.0f - c * c;
-    float a = fast_sqrtf(1.5f * m * pick(s2 > 0.0f, s2, 0.0f) + 1e-30f);
-    float rho = 0.5f * (c + a) / a;
-    rho = pick(rho < 1.0f, rho, 1.0f);
-    rho = pick(rho > 0.0f, rho, 0.0f);
+    /* The horizon (horizon_spread): the kink of max(c, 0) there is convex while the lobe just
+     * above it is concave: the mean of max(c, 0) over the node's range, R = a rho^2, and the
+     * Laplacian term for the part above, rho^2 h. */
+    float rho, a = horizon_spread(c, m, &rho);
     float cm = pick(c < a, a * rho * rho, c);
     cm = pick((e > 0.0f) | (p == 0.0f), cm, 0.0f);
     h *= rho * rho;

@@ -161,6 +161,21 @@ static int same_shape(const ss_cubemap *a, const ss_cubemap *b, int level)
            level < a->levels;
 }
 
+/* E = Y_out - Y_ref of one level (same shape checked by the caller), or NULL out of memory. */
+static double *error_image(const ss_cubemap *out, const ss_cubemap *ref, int level, int w, ss_error *err)
+{
+    size_t n = (size_t)6 * w * w;
+    double *e = malloc(sizeof *e * n);
+    if (!e) {
+        ss_error_set(err, SS_ERR_NOMEM, "seam: out of memory for a %dx%d error image", w, w);
+        return NULL;
+    }
+    const float *po = out->level[level], *pr = ref->level[level];
+    for (size_t i = 0; i < n; i++)
+        e[i] = ss_luma(po + 4 * i) - ss_luma(pr + 4 * i);
+    return e;
+}
+
 ss_status ss_seam_score(const ss_cubemap *out, const ss_cubemap *ref, int level, ss_seam_result *res,
                         ss_error *err)
 {
@@ -170,14 +185,25 @@ ss_status ss_seam_score(const ss_cubemap *out, const ss_cubemap *ref, int level,
     int w = ss_level_size(out->size, level);
     if (w < SS_SEAM_MIN_WIDTH)
         return ss_seam_score_image(&(double){0.0}, w, 0.0, res, err);
-    size_t n = (size_t)6 * w * w;
-    double *e = malloc(sizeof *e * n);
+    double *e = error_image(out, ref, level, w, err);
     if (!e)
-        return ss_error_set(err, SS_ERR_NOMEM, "seam: out of memory for a %dx%d error image", w, w);
-    const float *po = out->level[level], *pr = ref->level[level];
-    for (size_t i = 0; i < n; i++)
-        e[i] = ss_luma(po + 4 * i) - ss_luma(pr + 4 * i);
+        return SS_ERR_NOMEM;
     ss_status st = ss_seam_score_image(e, w, ss_level_mean_luminance(ref, level), res, err);
+    free(e);
+    return st;
+}
+
+ss_status ss_seam_level_scores(const ss_cubemap *out, const ss_cubemap *ref, int level, double *scores,
+                               ss_error *err)
+{
+    int w = same_shape(out, ref, level) ? ss_level_size(out->size, level) : 0;
+    if (w < 2 || !scores)
+        return ss_error_set(err, SS_ERR_INVALID_ARG,
+                            "seam: cubemaps differ in size or levels, level %d is absent or narrower than 2", level);
+    double *e = error_image(out, ref, level, w, err);
+    if (!e)
+        return SS_ERR_NOMEM;
+    ss_status st = ss_seam_boundary_scores(e, w, ss_level_mean_luminance(ref, level), scores, err);
     free(e);
     return st;
 }
