@@ -1,4 +1,4 @@
-/* Luminance of a stored RGBA texel, shared by the metric files. Internal header. */
+/* Luminance of a stored RGBA texel, shared by the metric files and src/render. Internal header. */
 #ifndef SS_METRICS_LUMINANCE_H
 #define SS_METRICS_LUMINANCE_H
 

@@ -160,7 +160,7 @@ static double source_mismatch(const ss_cubemap *src, const ss_cubemap *ld)
     size_t n = (size_t)6 * ld->size * ld->size;
     double num = 0.0, den = 0.0;
     for (size_t i = 0; i < n; i++) {
-        double a = rd_luminance(src->level[k] + 4 * i), b = rd_luminance(ld->level[0] + 4 * i);
+        double a = ss_luma(src->level[k] + 4 * i), b = ss_luma(ld->level[0] + 4 * i);
         num += fabs(a - b);
         den += fabs(a);
     }

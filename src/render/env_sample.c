@@ -32,7 +32,7 @@ ss_status rd_env_build(const ss_cubemap *cm, rd_env *e, ss_error *err)
     double mean = 0.0;
     const float *px = cm->level[0];
     for (size_t i = 0; i < n; i++)
-        mean += rd_luminance(px + 4 * i) * omega[i % ((size_t)w * w)];
+        mean += ss_luma(px + 4 * i) * omega[i % ((size_t)w * w)];
     mean /= 4.0 * M_PI;
     double floor_y = mean > 0.0 ? 1e-3 * mean : 1.0;
     cdf[0] = 0.0;
@@ -43,7 +43,7 @@ ss_status rd_env_build(const ss_cubemap *cm, rd_env *e, ss_error *err)
             for (int dx = -1; dx <= 1; dx++) {
                 float p[4];
                 ss_cubemap_fetch(cm, 0, face, x + dx, y + dy, p);
-                double l = rd_luminance(p);
+                double l = ss_luma(p);
                 ymax = l > ymax ? l : ymax;
             }
         cdf[i + 1] = cdf[i] + (ymax + floor_y) * omega[i % ((size_t)w * w)];

@@ -73,7 +73,7 @@ static double bin_error(const or_job *j, int key, int sheen, double s, double u)
         for (size_t i = mp->start[key]; i < mp->start[key + 1]; i++) {
             float v[3];
             fetch(mp, sheen, &mp->pix[i], s, u, v);
-            double d = rd_luminance(v) - mp->pix[i].yt;
+            double d = ss_luma(v) - mp->pix[i].yt;
             e += fabs(d);
             signed_e += d;
         }
@@ -223,7 +223,7 @@ static ss_status map_build(const ss_render_set *set, const ss_render_result *res
                 rd_split_factor(set, &fgd, kind, r, nv, k);
                 for (int q = 0; q < 3; q++)
                     p->k[q] = (float)k[q];
-                p->yt = rd_luminance(res->truth.data + i * 4);
+                p->yt = ss_luma(res->truth.data + i * 4);
                 p->px = i;
                 sum[sp] += p->yt;
             }

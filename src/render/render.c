@@ -262,7 +262,7 @@ void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const 
             if (res->truth.data[i + 3] == 0.0f)
                 continue;
             int k = (y / res->cell) * res->cols + x / res->cell;
-            double ys = rd_luminance(split->data + i), yt = rd_luminance(res->truth.data + i);
+            double ys = ss_luma(split->data + i), yt = ss_luma(res->truth.data + i);
             sum_abs[k] += fabs(ys - yt);
             sum_s[k] += ys;
             sum_t[k] += yt;

@@ -9,6 +9,7 @@
 #include "splitsum/render.h"
 #include "brdf/brdf.h"
 #include "core/rng.h"
+#include "metrics/luminance.h" /* ss_luma: every error and sampling weight of src/render is in it */
 
 /* ---- environment importance sampling over the texels of level 0 ---- */
 typedef struct rd_env {
@@ -30,12 +31,6 @@ double rd_lod_from_roughness(ss_mapping m, double r, int levels);
 void rd_lut_sample(const ss_image *lut, const ss_lut_options *o, double nov, double r, float out[4]);
 /* Index of the stored channel named `name`, -1 if absent. */
 int rd_lut_channel(const ss_lut_options *o, const char *name);
-
-/* Rec. 709 luminance of linear RGB: every error and sampling weight of src/render is in it. */
-static inline double rd_luminance(const float *rgb)
-{
-    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
-}
 
 /* ---- the split-sum factor and the sphere grid (render.c) ---- */
 /* Where the FGD table keeps its channels. */

@@ -23,7 +23,7 @@ static void diff_pixel(const float *s, const float *t, unsigned char *o)
         o[0] = o[1] = o[2] = 24;
         return;
     }
-    double ys = rd_luminance(s), yt = rd_luminance(t);
+    double ys = ss_luma(s), yt = ss_luma(t);
     double e = yt > 0.0 ? (ys - yt) / yt : (ys > 0.0 ? 1.0 : 0.0);
     double a = fabs(e) / RD_DIFF_FULL_SCALE;
     a = a > 1.0 ? 1.0 : a;
