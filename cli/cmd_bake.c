@@ -50,6 +50,7 @@ static void bake_usage(FILE *out)
             "                      repeated; engine sets go to DIR/<target>/ (docs/engines.md)\n"
             "  --quiet             no progress output\n"
             "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h\n"
+            "low_band.ktx2 low_band.json\n"
             "preview_ggx.png preview_source.png manifest.json.\n");
 }
 
@@ -197,6 +198,84 @@ static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o,
     return st;
 }
 
+/* A table as an RGBA32F KTX2 with its description under `key`. */
+static ss_status save_table(const char *path, const ss_image *im, const char *key, const char *json, ss_error *err)
+{
+    ss_save_options so;
+    ss_save_options_default(&so);
+    ss_kv kv = {key, json};
+    so.format = SS_FILE_KTX2;
+    so.pixel = SS_PIXEL_RGBA32F;
+    so.kv = &kv;
+    so.kv_count = 1;
+    return ss_save_image(path, im, &so, err);
+}
+
+/* low_band.ktx2 (the moment table) and low_band.json (the L2 radiance as the shader's
+ * quadratic form, its raw SH, and E[c], E[c^2] of every level of the GGX and Charlie cubes). */
+static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss_prefilter_options *po,
+                                const cube_entry *cubes, int threads, ss_error *err)
+{
+    char path[4096];
+    ss_image im = {0};
+    ss_status st = ss_image_alloc(&im, SS_LOOKUP_MOMENT_COLS, 4 * SS_LOOKUP_MOMENT_ROWS, 4, err);
+    if (st == SS_OK)
+        st = ss_lookup_moments_compute(SS_CHARLIE_V_ASHIKHMIN, threads, NULL, im.data, err);
+    if (st == SS_OK) {
+        char json[512];
+        snprintf(json, sizeof json,
+                 "{\"size\": [%d, %d], \"x\": \"acos(n.v) / (pi / 2)\", \"y\": \"perceptual roughness\", "
+                 "\"endpoints\": true, \"blocks\": [[\"m_n\", \"m_t\", \"s_nn\", \"s_tt\"], \"ggx (F = 1)\", "
+                 "\"ggx schlick part\", \"charlie\", [\"s_nt_ggx\", \"s_nt_schlick\", \"s_nt_charlie\", \"0\"]]}",
+                 SS_LOOKUP_MOMENT_COLS, 4 * SS_LOOKUP_MOMENT_ROWS);
+        if (!join(path, sizeof path, dir, "low_band.ktx2"))
+            st = ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+        else
+            st = save_table(path, &im, "splitsum.low_band", json, err);
+    }
+    ss_image_free(&im);
+    if (st != SS_OK)
+        return st;
+    char tmp[4200];
+    if (!join(path, sizeof path, dir, "low_band.json") || snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+    FILE *fp = fopen(tmp, "w");
+    if (!fp)
+        return ss_error_set(err, SS_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
+    ss_low_band lb;
+    ss_low_band_from_sh(radiance, &lb);
+    fprintf(fp, "{\n  \"content\": \"the low-band correction (docs/shading.md): L2(l) = a + b.l + l^T C l of the "
+                "source's raw SH bands 0..2, per RGB channel\",\n  \"b\": [");
+    for (int k = 0; k < 3; k++)
+        fprintf(fp, "%s[%.9g, %.9g, %.9g]", k ? ", " : "", lb.b[k][0], lb.b[k][1], lb.b[k][2]);
+    fprintf(fp, "],\n  \"c\": [");
+    for (int k = 0; k < 6; k++)
+        fprintf(fp, "%s[%.9g, %.9g, %.9g]", k ? ", " : "", lb.cm[k][0], lb.cm[k][1], lb.cm[k][2]);
+    fprintf(fp, "],\n  \"c_order\": \"xx, yy, zz, xy, yz, xz\",\n  \"sh_radiance\": [");
+    for (int i = 0; i < 9; i++)
+        fprintf(fp, "%s[%.9g, %.9g, %.9g]", i ? ", " : "", radiance->c[i][0], radiance->c[i][1], radiance->c[i][2]);
+    fprintf(fp, "],\n");
+    for (int c = 0; c < 2; c++) {
+        fprintf(fp, "  \"%s_level_moments\": [", c ? "charlie" : "ggx");
+        for (int l = 0; l < cubes[c].levels; l++) {
+            float m[2];
+            ss_lookup_level_moments(c ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, po->weight == SS_WEIGHT_HDRP,
+                                    ss_level_roughness(po->mapping, l, cubes[c].levels), m);
+            fprintf(fp, "%s[%.9g, %.9g]", l ? ", " : "", m[0], m[1]);
+        }
+        fprintf(fp, "]%s\n", c ? "" : ",");
+    }
+    fprintf(fp, "}\n");
+    int bad = ferror(fp);
+    if (fclose(fp) != 0)
+        bad = 1;
+    if (bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return ss_error_set(err, SS_ERR_IO, "%s: write failed", path);
+    }
+    return SS_OK;
+}
+
 static ss_status write_manifest(const char *dir, const char *input, int src_size, const cube_entry *cubes, int ncubes,
                                 const ss_lut_options *lo, const ss_sh_meta *shm, int bands, ss_error *err)
 {
@@ -244,6 +323,10 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
     }
     fprintf(fp, "    {\"file\": \"lookup.h\", \"kind\": \"lookup\", \"format\": \"c\", "
                 "\"content\": \"the three tables as C arrays\"},\n");
+    fprintf(fp, "    {\"file\": \"low_band.ktx2\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
+                "\"content\": \"the lobes' moments of the low-band correction (docs/shading.md)\"},\n");
+    fprintf(fp, "    {\"file\": \"low_band.json\", \"kind\": \"lookup\", \"format\": \"json\", "
+                "\"content\": \"the low-band correction's L2 radiance and LD level moments\"},\n");
     fprintf(fp, "    {\"file\": \"preview_ggx.png\", \"kind\": \"preview\", \"format\": \"png\", "
                 "\"content\": \"ggx.ktx2, all levels side by side, ACES-tonemapped sRGB\"},\n");
     fprintf(fp, "    {\"file\": \"preview_source.png\", \"kind\": \"preview\", \"format\": \"png\", "
@@ -278,7 +361,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
     cube_entry cubes[3] = {{.file = "ggx.ktx2"}, {.file = "charlie.ktx2"}, {.file = "lambert.ktx2"}};
     ss_image lut = {0};
     ss_lut_options lo;
-    ss_sh sh;
+    ss_sh sh, sh_radiance;
     ss_sh_meta shm = {.irradiance = 1, .window = SS_SH_WINDOW_AUTO};
 
     /* 1. source */
@@ -381,6 +464,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
             progress_phase(&pg, 4, "sh");
         st = ss_sh_project(&src, 0, 3, threads, NULL, &sh, &err);
         if (st == SS_OK) {
+            sh_radiance = sh;
             ss_sh_to_irradiance(&sh);
             shm.cutoff = ss_sh_auto_window(&sh);
             shm.source = in ? in : "built-in sky";
@@ -426,19 +510,15 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
         st = ss_lookup_table_image(taps, &lk, &err);
         if (st == SS_OK && ss_lookup_json(taps, json, sizeof json) < 0)
             st = ss_error_set(&err, SS_ERR_LIMIT, "bake: lookup metadata does not fit");
-        ss_save_options so;
-        ss_save_options_default(&so);
-        ss_kv kv = {"splitsum.lookup", json};
-        so.format = SS_FILE_KTX2;
-        so.pixel = SS_PIXEL_RGBA32F;
-        so.kv = &kv;
-        so.kv_count = 1;
         if (st == SS_OK && join(path, sizeof path, dir, lookup_files[f]))
-            st = ss_save_image(path, &lk, &so, &err);
+            st = save_table(path, &lk, "splitsum.lookup", json, &err);
         ss_image_free(&lk);
     }
     if (gen && st == SS_OK && join(path, sizeof path, dir, "lookup.h"))
         st = ss_lookup_write_header(path, "splitsum_lookup", &err);
+    /* 6c. the low-band correction: the moment table and the source's L2 radiance */
+    if (gen && st == SS_OK)
+        st = write_low_band(dir, &sh_radiance, &po, cubes, threads, &err);
     /* 7. previews */
     if (gen && st == SS_OK) {
         progress_phase(&pg, 6, "previews");

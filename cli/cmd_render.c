@@ -38,6 +38,8 @@ static void render_usage(FILE *out)
             "                      bins, at most 128), the one fetch in the plane of incidence that fits\n"
             "                      this truth best; no 1-tap table can do better (a measurement, not\n"
             "                      a lookup)\n"
+            "  --low-band          every lookup with the low-band correction: exact on the source's\n"
+            "                      L2 SH bands (docs/render.md)\n"
             "  --sheen-at-normal   the peers' Charlie fetch at n instead of R (the Khronos viewer's)\n"
             "  --diffuse sh|cube   dielectric diffuse from the L2 SH (default) or the Lambert cube\n"
             "  --exposure EV       exposure in stops (default 0)\n"
@@ -136,6 +138,7 @@ static int write_json(const char *path, const char *in, const ss_render_set *set
     fprintf(fp, "  \"taps\": %d,\n", ro->taps > 1 ? ro->taps : 1);
     fprintf(fp, "  \"sheen_direction\": \"%s\",\n", ro->sheen_at_normal ? "n" : "R");
     fprintf(fp, "  \"diffuse\": \"%s\",\n", ro->diffuse == SS_RENDER_DIFFUSE_CUBE ? "lambert cube" : "sh");
+    fprintf(fp, "  \"low_band\": %s,\n", ro->low_band ? "true" : "false");
     fprintf(fp, "  \"samples\": %d,\n  \"seed\": %u,\n  \"panel\": [%d, %d],\n  \"seconds\": %.3f,\n", ro->samples,
             (unsigned)ro->seed, res->truth.width, res->truth.height, seconds);
     fprintf(fp, "  \"metric\": \"rel_l1 = sum |Y_split - Y_truth| / sum Y_truth over the sphere's pixels; rel_mean = "
@@ -277,6 +280,8 @@ int cmd_render(int argc, char **argv)
                 cli_error("--diffuse: '%s' is not sh or cube", v);
                 return CLI_USAGE;
             }
+        } else if (cli_flag(argv, i, "--low-band")) {
+            ro.low_band = 1;
         } else if (cli_flag(argv, i, "--sheen-at-normal")) {
             ro.sheen_at_normal = 1;
         } else if (cli_flag(argv, i, "--dominant-direction")) {

@@ -42,6 +42,29 @@
  * within block b sample at v = (b N + 0.5 + r (N - 1)) / (3 N), which never reads another block.
  * The 4-tap table (GGX): N x 3N texels, the same three-block layout: block 0 (t0, r_lod0, t1,
  * r_lod1), block 1 (t2, r_lod2, t3, r_lod3), block 2 the weights (w0, w1, w2, w3).
+ *
+ * Low-band correction (any lookup, any taps; src/lookup/low_band.c). Write the radiance's raw
+ * (unwindowed) SH bands 0..2 as L2(l) = a + b.l + l^T C l. The L2 part of the true shaded
+ * integral needs only the lobe's moments m = E[l], S = E[l l^T]; the L2 part of a tap, a zonal
+ * kernel at d, only E[c] and E[c^2] of its level's kernel (c = d.l, Funk-Hecke). The shader adds
+ *     delta = b.m + tr(C S) - sum_k w_k (E_k[c] b.d_k + E_k[c^2] d_k^T C d_k
+ *                                         + (1 - E_k[c^2]) / 2 (tr C - d_k^T C d_k))
+ * to the weighted LD (before the FGD factor), so the result is exact on any L2 environment and a
+ * constant one is untouched. m and S are exact integrals of the lobe (not fitted), tabulated
+ * over (n.v, r) in the frame (n, t), t the unit tangent towards R (t = 0 at n = v):
+ *     m = m_n n + m_t t,  S = s_nn n n^T + s_tt t t^T + s_bb b b^T + s_nt (n t^T + t n^T),
+ *     s_bb = 1 - s_nn - s_tt, so tr(C S) = s_nn n^T C n + s_tt t^T C t
+ *                                          + s_bb (tr C - n^T C n - t^T C t) + 2 s_nt n^T C t.
+ * Three kernels: GGX with F = 1, GGX's Schlick part (F = (1 - v.h)^5) and Charlie; a metal of
+ * Schlick f0, f90 takes (1 - w) GGX + w Schlick part with w = (f90 - f0) B / (f0 A + f90 B) per
+ * channel (A, B the FGD terms). The moment table: W x 4H texels (W = SS_LOOKUP_MOMENT_COLS,
+ * H = SS_LOOKUP_MOMENT_ROWS), four W x H blocks stacked in rows: blocks 0, 1, 2 (m_n, m_t, s_nn,
+ * s_tt) of GGX, the Schlick part and Charlie, block 3 their s_nt (s_nt_ggx, s_nt_schlick,
+ * s_nt_charlie, 0). Texel (i, j) of a block: theta_v = acos(n.v) = (i / (W - 1)) pi / 2 (n.v
+ * floored at 0.01), r = j / (H - 1); sample bilinearly with clamp-to-edge at
+ * x = acos(n.v) / (pi / 2), y = r ("endpoints" axes). The angle, not n.v, is the axis because the
+ * moments of a sharp lobe are cos and sin of it (linear in n.v they have an infinite slope at
+ * n = v).
  */
 #ifndef SPLITSUM_LOOKUP_H
 #define SPLITSUM_LOOKUP_H
@@ -50,6 +73,9 @@
 
 #include "splitsum/error.h"
 #include "splitsum/image.h"
+#include "splitsum/lut.h"
+#include "splitsum/parallel.h"
+#include "splitsum/sh.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -113,6 +139,39 @@ int ss_lookup_json(int taps, char *buf, size_t n);
 /* The three tables as a C header: `static const float NAME[32 * 32 * 4]`, NAME_2tap[3 * 32 * 32 * 4]
  * and NAME_4tap[3 * 32 * 32 * 4], with the layouts in a comment. */
 ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *err);
+
+/* ---- low-band correction (above) ---- */
+
+#define SS_LOOKUP_MOMENT_COLS 64
+#define SS_LOOKUP_MOMENT_ROWS 32
+
+/* The L2 radiance as a quadratic form, per channel: b[axis][rgb], and C as cm[k][rgb] with
+ * k = xx, yy, zz, xy, yz, xz (a, the constant, is not needed). */
+typedef struct ss_low_band {
+    float b[3][3];
+    float cm[6][3];
+} ss_low_band;
+
+/* From radiance SH coefficients (splitsum/sh.h basis; not irradiance, not windowed; bands >= 3
+ * for the full correction, band 1 alone with bands = 2). */
+void ss_low_band_from_sh(const ss_sh *radiance, ss_low_band *out);
+
+/* The moment table, 4 * SS_LOOKUP_MOMENT_COLS * SS_LOOKUP_MOMENT_ROWS * 4 floats (layout above): deterministic, any
+ * thread count gives the same bits. */
+ss_status ss_lookup_moments_compute(ss_charlie_visibility vis, int threads, const ss_executor *ex, float *table,
+                                    ss_error *err);
+
+/* E[c] and E[c^2] of the normalised LD kernel of a level of perceptual roughness r (the GGX
+ * lobe with the karis weight, or hdrp_weight, or Charlie). A fetch between two levels takes the
+ * linear blend of the two levels' values, as the trilinear fetch blends their texels. */
+void ss_lookup_level_moments(ss_lookup_lobe lobe, int hdrp_weight, double roughness, float out[2]);
+
+/* The correction `delta` (per channel, added to the taps' weighted LD) at (n, v, r) for the
+ * lookup's taps, with tap_moments[k] the E[c], E[c^2] of the level tap k reads and schlick[c]
+ * the weight w of the Schlick part (GGX; ignored for Charlie). */
+void ss_lookup_low_band(const float *moments, const ss_low_band *env, ss_lookup_lobe lobe, const float n[3],
+                        const float v[3], float r, const float schlick[3], const ss_lookup_tap *tap, int taps,
+                        const float (*tap_moments)[2], float delta[3]);
 
 const char *ss_lookup_name(ss_lookup kind);
 /* -1 when `s` names no lookup. */

@@ -37,6 +37,11 @@ typedef struct render_job {
     int row_kind[3];
     int width, height;
     rd_fgd fgd;
+    /* the low-band correction (opt->low_band): the moment table, the source's L2 radiance, and
+     * E[c], E[c^2] of every level of the GGX and Charlie cubes */
+    float *moments;
+    ss_low_band l2;
+    float level_moments[2][SS_MAX_LEVELS][2];
 } render_job;
 
 void rd_fgd_init(const ss_lut_options *o, rd_fgd *fgd)
@@ -59,15 +64,20 @@ void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double
         return;
     }
     double a, b;
-    if (s->lut_opt.layout == SS_LUT_KARIS) {
-        a = t[fgd->a];
-        b = t[fgd->b];
-    } else { /* multiscatter and hdrp: R = B, G = A + B */
-        b = t[0];
-        a = t[1] - t[0];
-    }
+    rd_fgd_terms(s, fgd, t, &a, &b);
     for (int c = 0; c < 3; c++)
         k[c] = m.f0[c] * a + m.f90 * b;
+}
+
+void rd_fgd_terms(const ss_render_set *s, const rd_fgd *fgd, const float t[4], double *a, double *b)
+{
+    if (s->lut_opt.layout == SS_LUT_KARIS) {
+        *a = t[fgd->a];
+        *b = t[fgd->b];
+    } else { /* multiscatter and hdrp: R = B, G = A + B */
+        *b = t[0];
+        *a = t[1] - t[0];
+    }
 }
 
 /* The weighted sum of a lookup's trilinear LD fetches, each from the cube it names. */
@@ -81,6 +91,43 @@ static void ld_fetch(const ss_render_set *s, const ss_lookup_tap *tap, int taps,
         ss_cubemap_sample_trilinear(cm, (float)rd_lod_from_roughness(mapping, tap[k].r_lod, cm->levels), tap[k].dir, ld);
         for (int c = 0; c < 4; c++)
             out[c] += tap[k].weight * ld[c];
+    }
+}
+
+/* The low-band correction (splitsum/lookup.h) added to the taps' LD, clamped at 0 as a shader
+ * would. */
+static void low_band(const render_job *j, int kind, double r, const float n[3], const float v[3],
+                     const ss_lookup_tap *tap, int taps, float ld[4])
+{
+    const ss_render_set *s = j->set;
+    float tm[SS_LOOKUP_MAX_TAPS][2], schlick[3] = {0.0f, 0.0f, 0.0f};
+    for (int k = 0; k < taps; k++) {
+        int c = tap[k].cube == SS_LOOKUP_CHARLIE;
+        const ss_cubemap *cm = c ? &s->charlie : &s->ggx;
+        double lod = rd_lod_from_roughness(c ? s->charlie_mapping : s->ggx_mapping, tap[k].r_lod, cm->levels);
+        int l0 = (int)lod, l1 = l0 + 1 < cm->levels ? l0 + 1 : l0;
+        float f = (float)(lod - l0);
+        for (int q = 0; q < 2; q++)
+            tm[k][q] = j->level_moments[c][l0][q] + f * (j->level_moments[c][l1][q] - j->level_moments[c][l0][q]);
+    }
+    if (kind != SS_RENDER_SHEEN) {
+        rd_material m;
+        rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
+        double nvc = n[2] < 1e-4 ? 1e-4 : n[2] > 1.0 ? 1.0 : n[2], a, b;
+        float t[4];
+        rd_lut_sample(&s->lut, &s->lut_opt, nvc, r, t);
+        rd_fgd_terms(s, &j->fgd, t, &a, &b);
+        for (int c = 0; c < 3; c++) {
+            double k = m.f0[c] * a + m.f90 * b;
+            schlick[c] = k > 0.0 ? (float)((m.f90 - m.f0[c]) * b / k) : 0.0f;
+        }
+    }
+    float d[3];
+    ss_lookup_low_band(j->moments, &j->l2, kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, n, v, (float)r,
+                       schlick, tap, taps, (const float(*)[2])tm, d);
+    for (int c = 0; c < 3; c++) {
+        float o = ld[c] + d[c];
+        ld[c] = o > 0.0f ? o : 0.0f;
     }
 }
 
@@ -99,6 +146,8 @@ static void shade_split(const render_job *j, ss_lookup lookup, int kind, double 
     if (kind == SS_RENDER_SHEEN && j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
         memcpy(tap[0].dir, nf, sizeof tap[0].dir);
     ld_fetch(s, tap, nt, ld);
+    if (j->moments)
+        low_band(j, kind, r, nf, v, tap, nt, ld);
     double rgb[3];
     for (int c = 0; c < 3; c++)
         rgb[c] = ld[c] * k[c];
@@ -280,6 +329,34 @@ void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const 
     }
 }
 
+/* The moment table, the L2 radiance of the source (its raw SH bands 0..2, what a bake writes to
+ * sh_radiance.json) and the level moments of both cubes. */
+static ss_status low_band_init(const ss_render_set *set, const ss_render_options *opt, render_job *j, ss_error *err)
+{
+    ss_sh sh;
+    ss_status st = ss_sh_project(&set->source, 0, 3, opt->threads, opt->executor, &sh, err);
+    if (st != SS_OK)
+        return st;
+    ss_low_band_from_sh(&sh, &j->l2);
+    j->moments = malloc((size_t)4 * SS_LOOKUP_MOMENT_COLS * SS_LOOKUP_MOMENT_ROWS * 4 * sizeof(float));
+    if (!j->moments)
+        return ss_error_set(err, SS_ERR_NOMEM, "render: out of memory for the moment table");
+    st = ss_lookup_moments_compute(set->lut_opt.charlie_visibility, opt->threads, opt->executor, j->moments, err);
+    if (st != SS_OK) {
+        free(j->moments);
+        j->moments = NULL;
+        return st;
+    }
+    for (int c = 0; c < 2; c++) {
+        const ss_cubemap *cm = c ? &set->charlie : &set->ggx;
+        ss_mapping mp = c ? set->charlie_mapping : set->ggx_mapping;
+        for (int l = 0; l < cm->levels; l++)
+            ss_lookup_level_moments(c ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, 0, ss_level_roughness(mp, l, cm->levels),
+                                    j->level_moments[c][l]);
+    }
+    return SS_OK;
+}
+
 ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_render_result *res, ss_error *err)
 {
     memset(res, 0, sizeof *res);
@@ -347,8 +424,17 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
         return st;
     }
     j.env = &env;
+    if (opt->low_band) {
+        st = low_band_init(set, opt, &j, err);
+        if (st != SS_OK) {
+            rd_env_free(&env);
+            ss_render_result_free(res);
+            return st;
+        }
+    }
     ss_parallel_for(opt->executor, opt->threads, j.height, render_row, &j);
     rd_env_free(&env);
+    free(j.moments);
 
     res->spheres = rows * res->cols;
     for (int l = 0; l < res->lookups; l++)
