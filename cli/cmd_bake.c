@@ -214,13 +214,13 @@ static ss_status save_table(const char *path, const ss_image *im, const char *ke
 /* low_band.ktx2 (the moment table) and low_band.json (the L2 radiance as the shader's
  * quadratic form, its raw SH, and E[c], E[c^2] of every level of the GGX and Charlie cubes). */
 static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss_prefilter_options *po,
-                                const cube_entry *cubes, int threads, ss_error *err)
+                                const cube_entry *cubes, ss_charlie_visibility vis, int threads, ss_error *err)
 {
     char path[4096];
     ss_image im = {0};
     ss_status st = ss_image_alloc(&im, SS_LOOKUP_MOMENT_COLS, 4 * SS_LOOKUP_MOMENT_ROWS, 4, err);
     if (st == SS_OK)
-        st = ss_lookup_moments_compute(SS_CHARLIE_V_ASHIKHMIN, threads, NULL, im.data, err);
+        st = ss_lookup_moments_compute(vis, threads, NULL, im.data, err);
     if (st == SS_OK) {
         char json[512];
         snprintf(json, sizeof json,
@@ -518,7 +518,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
         st = ss_lookup_write_header(path, "splitsum_lookup", &err);
     /* 6c. the low-band correction: the moment table and the source's L2 radiance */
     if (gen && st == SS_OK)
-        st = write_low_band(dir, &sh_radiance, &po, cubes, threads, &err);
+        st = write_low_band(dir, &sh_radiance, &po, cubes, lo.charlie_visibility, threads, &err);
     /* 7. previews */
     if (gen && st == SS_OK) {
         progress_phase(&pg, 6, "previews");

@@ -330,7 +330,7 @@ void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const 
 }
 
 /* The moment table, the L2 radiance of the source (its raw SH bands 0..2, what a bake writes to
- * sh_radiance.json) and the level moments of both cubes. */
+ * low_band.json) and the level moments of both cubes (of the karis weight, the bake's default). */
 static ss_status low_band_init(const ss_render_set *set, const ss_render_options *opt, render_job *j, ss_error *err)
 {
     ss_sh sh;
