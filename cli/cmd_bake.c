@@ -50,7 +50,7 @@ static void bake_usage(FILE *out)
             "                      repeated; engine sets go to DIR/<target>/ (docs/engines.md)\n"
             "  --quiet             no progress output\n"
             "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h\n"
-            "low_band.ktx2 low_band.json\n"
+            "lookup_lb.ktx2 lookup_lb2.ktx2 lookup_lb4.ktx2 low_band.ktx2 low_band.json ggx_high.ktx2 charlie_high.ktx2\n"
             "preview_ggx.png preview_source.png manifest.json.\n");
 }
 
@@ -65,6 +65,8 @@ typedef struct bake_args {
 
 /* The fitted lookup's tables, 1, 2 and 4 taps: file names indexed by log2(taps). */
 static const char *const lookup_files[3] = {"lookup.ktx2", "lookup2.ktx2", "lookup4.ktx2"};
+/* The same tables fitted for the low-band correction. */
+static const char *const lookup_lb_files[3] = {"lookup_lb.ktx2", "lookup_lb2.ktx2", "lookup_lb4.ktx2"};
 
 /* ---- progress: a redrawn bar on a terminal, one line per phase otherwise ---- */
 
@@ -163,6 +165,22 @@ typedef struct cube_entry {
     int size, levels;
 } cube_entry;
 
+/* A cube as KTX2 with its levels' roughness under splitsum.levels; signals wait until the
+ * temporary + rename completes. */
+static ss_status save_levels_cube(const char *path, const ss_cubemap *cm, const char *levels_json, ss_error *err)
+{
+    ss_save_options so;
+    ss_save_options_default(&so);
+    ss_kv kv = {"splitsum.levels", levels_json};
+    so.format = SS_FILE_KTX2;
+    so.kv = &kv;
+    so.kv_count = 1;
+    cli_signals_block();
+    ss_status st = ss_save_cubemap(path, cm, &so, err);
+    cli_signals_unblock();
+    return st;
+}
+
 static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o, int device, const char *dir,
                            cube_entry *ce, ss_cubemap *keep, ss_error *err)
 {
@@ -182,15 +200,7 @@ static ss_status bake_cube(const ss_cubemap *src, const ss_prefilter_options *o,
         ss_cubemap_free(&out);
         return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
     }
-    ss_save_options so;
-    ss_save_options_default(&so);
-    ss_kv kv = {"splitsum.levels", ce->levels_json};
-    so.format = SS_FILE_KTX2;
-    so.kv = &kv;
-    so.kv_count = 1;
-    cli_signals_block(); /* the temporary + rename completes before a signal is acted on */
-    st = ss_save_cubemap(path, &out, &so, err);
-    cli_signals_unblock();
+    st = save_levels_cube(path, &out, ce->levels_json, err);
     if (st == SS_OK && keep)
         *keep = out;
     else
@@ -211,10 +221,28 @@ static ss_status save_table(const char *path, const ss_image *im, const char *ke
     return ss_save_image(path, im, &so, err);
 }
 
-/* low_band.ktx2 (the moment table) and low_band.json (the L2 radiance as the shader's
- * quadratic form, its raw SH, and E[c], E[c^2] of every level of the GGX and Charlie cubes). */
+/* low_band.ktx2 (the moment table), low_band.json (the L2 radiance as the shader's quadratic
+ * form and its raw SH) and the high-pass cubes ggx_high.ktx2 and charlie_high.ktx2. */
+/* One high-pass cube (ss_low_band_high_pass) of a baked LD cube, as DIR/NAME with the same levels. */
+static ss_status write_high_pass(const char *dir, const char *name, const ss_cubemap *ld, ss_lookup_lobe lobe,
+                                 const ss_prefilter_options *po, const cube_entry *ce, const ss_low_band *lb, ss_error *err)
+{
+    char path[4096];
+    ss_cubemap hp = {0};
+    ss_status st = ss_cubemap_copy(&hp, ld, err);
+    if (st == SS_OK)
+        st = ss_low_band_high_pass(&hp, lobe, po->mapping, po->weight == SS_WEIGHT_HDRP, lb, err);
+    if (st == SS_OK && !join(path, sizeof path, dir, name))
+        st = ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+    if (st == SS_OK)
+        st = save_levels_cube(path, &hp, ce->levels_json, err);
+    ss_cubemap_free(&hp);
+    return st;
+}
+
 static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss_prefilter_options *po,
-                                const cube_entry *cubes, ss_charlie_visibility vis, int threads, ss_error *err)
+                                const cube_entry *cubes, const ss_cubemap *ggx, const ss_cubemap *charlie,
+                                ss_charlie_visibility vis, int threads, ss_error *err)
 {
     char path[4096];
     ss_image im = {0};
@@ -245,7 +273,8 @@ static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss
     ss_low_band lb;
     ss_low_band_from_sh(radiance, &lb);
     fprintf(fp, "{\n  \"content\": \"the low-band correction (docs/shading.md): L2(l) = a + b.l + l^T C l of the "
-                "source's raw SH bands 0..2, per RGB channel\",\n  \"b\": [");
+                "source's raw SH bands 0..2, per RGB channel\",\n  \"a\": [%.9g, %.9g, %.9g],\n  \"b\": [",
+            lb.a[0], lb.a[1], lb.a[2]);
     for (int k = 0; k < 3; k++)
         fprintf(fp, "%s[%.9g, %.9g, %.9g]", k ? ", " : "", lb.b[k][0], lb.b[k][1], lb.b[k][2]);
     fprintf(fp, "],\n  \"c\": [");
@@ -254,18 +283,7 @@ static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss
     fprintf(fp, "],\n  \"c_order\": \"xx, yy, zz, xy, yz, xz\",\n  \"sh_radiance\": [");
     for (int i = 0; i < 9; i++)
         fprintf(fp, "%s[%.9g, %.9g, %.9g]", i ? ", " : "", radiance->c[i][0], radiance->c[i][1], radiance->c[i][2]);
-    fprintf(fp, "],\n");
-    for (int c = 0; c < 2; c++) {
-        fprintf(fp, "  \"%s_level_moments\": [", c ? "charlie" : "ggx");
-        for (int l = 0; l < cubes[c].levels; l++) {
-            float m[2];
-            ss_lookup_level_moments(c ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, po->weight == SS_WEIGHT_HDRP,
-                                    ss_level_roughness(po->mapping, l, cubes[c].levels), m);
-            fprintf(fp, "%s[%.9g, %.9g]", l ? ", " : "", m[0], m[1]);
-        }
-        fprintf(fp, "]%s\n", c ? "" : ",");
-    }
-    fprintf(fp, "}\n");
+    fprintf(fp, "]\n}\n");
     int bad = ferror(fp);
     if (fclose(fp) != 0)
         bad = 1;
@@ -273,7 +291,10 @@ static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss
         remove(tmp);
         return ss_error_set(err, SS_ERR_IO, "%s: write failed", path);
     }
-    return SS_OK;
+    st = write_high_pass(dir, "ggx_high.ktx2", ggx, SS_LOOKUP_GGX, po, &cubes[0], &lb, err);
+    if (st == SS_OK)
+        st = write_high_pass(dir, "charlie_high.ktx2", charlie, SS_LOOKUP_CHARLIE, po, &cubes[1], &lb, err);
+    return st;
 }
 
 static ss_status write_manifest(const char *dir, const char *input, int src_size, const cube_entry *cubes, int ncubes,
@@ -320,13 +341,20 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
         fprintf(fp, "    {\"file\": \"%s\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
                     "\"content\": \"the fitted LD lookup, %d tap%s (docs/shading.md)\", \"splitsum.lookup\": %s},\n",
                 lookup_files[f], taps, taps == 1 ? "" : "s", lookup_json[0] ? lookup_json : "null");
+        fprintf(fp, "    {\"file\": \"%s\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
+                    "\"content\": \"the fitted LD lookup, %d tap%s, fitted for the low-band correction\", \"splitsum.lookup\": %s},\n",
+                lookup_lb_files[f], taps, taps == 1 ? "" : "s", lookup_json[0] ? lookup_json : "null");
     }
     fprintf(fp, "    {\"file\": \"lookup.h\", \"kind\": \"lookup\", \"format\": \"c\", "
                 "\"content\": \"the three tables as C arrays\"},\n");
     fprintf(fp, "    {\"file\": \"low_band.ktx2\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
                 "\"content\": \"the lobes' moments of the low-band correction (docs/shading.md)\"},\n");
     fprintf(fp, "    {\"file\": \"low_band.json\", \"kind\": \"lookup\", \"format\": \"json\", "
-                "\"content\": \"the low-band correction's L2 radiance and LD level moments\"},\n");
+                "\"content\": \"the low-band correction's L2 radiance (a, b, C)\"},\n");
+    fprintf(fp, "    {\"file\": \"ggx_high.ktx2\", \"kind\": \"cubemap\", \"format\": \"ktx2\", \"pixel\": \"rgba16f\", "
+                "\"content\": \"ggx.ktx2 minus the L2 part of its convolution: the low-band correction's taps read it\"},\n");
+    fprintf(fp, "    {\"file\": \"charlie_high.ktx2\", \"kind\": \"cubemap\", \"format\": \"ktx2\", \"pixel\": \"rgba16f\", "
+                "\"content\": \"charlie.ktx2 minus the L2 part of its convolution\"},\n");
     fprintf(fp, "    {\"file\": \"preview_ggx.png\", \"kind\": \"preview\", \"format\": \"png\", "
                 "\"content\": \"ggx.ktx2, all levels side by side, ACES-tonemapped sRGB\"},\n");
     fprintf(fp, "    {\"file\": \"preview_source.png\", \"kind\": \"preview\", \"format\": \"png\", "
@@ -357,7 +385,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
     ss_error_clear(&err);
     ss_status st = SS_OK;
     char path[4096];
-    ss_cubemap src = {0}, ggx = {0}, small = {0};
+    ss_cubemap src = {0}, ggx = {0}, charlie = {0}, small = {0};
     cube_entry cubes[3] = {{.file = "ggx.ktx2"}, {.file = "charlie.ktx2"}, {.file = "lambert.ktx2"}};
     ss_image lut = {0};
     ss_lut_options lo;
@@ -438,7 +466,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
             po.lobe = SS_LOBE_CHARLIE;
             po.fast_context = &ctx[1];
             po.size = charlie_size < small.size ? charlie_size : small.size;
-            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[1], NULL, &err);
+            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[1], &charlie, &err);
             ss_cubemap_free(&small);
         }
     }
@@ -503,14 +531,16 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
             st = ss_save_image(path, &lut, &so, &err);
         ss_image_free(&lut);
     }
-    /* 6b. the fitted lookup tables (1, 2 and 4 taps), as textures and as a C header */
-    for (int taps = 1, f = 0; gen && st == SS_OK && taps <= 4; taps *= 2, f++) {
+    /* 6b. the fitted lookup tables (1, 2 and 4 taps; plain and for the low-band correction), as
+     * textures and as a C header */
+    for (int k = 0; gen && st == SS_OK && k < 6; k++) {
+        int taps = 1 << (k % 3), f = k % 3, lb = k >= 3;
         ss_image lk = {0};
         char json[1024];
-        st = ss_lookup_table_image(taps, &lk, &err);
+        st = (lb ? ss_lookup_table_image_low_band : ss_lookup_table_image)(taps, &lk, &err);
         if (st == SS_OK && ss_lookup_json(taps, json, sizeof json) < 0)
             st = ss_error_set(&err, SS_ERR_LIMIT, "bake: lookup metadata does not fit");
-        if (st == SS_OK && join(path, sizeof path, dir, lookup_files[f]))
+        if (st == SS_OK && join(path, sizeof path, dir, (lb ? lookup_lb_files : lookup_files)[f]))
             st = save_table(path, &lk, "splitsum.lookup", json, &err);
         ss_image_free(&lk);
     }
@@ -518,7 +548,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
         st = ss_lookup_write_header(path, "splitsum_lookup", &err);
     /* 6c. the low-band correction: the moment table and the source's L2 radiance */
     if (gen && st == SS_OK)
-        st = write_low_band(dir, &sh_radiance, &po, cubes, lo.charlie_visibility, threads, &err);
+        st = write_low_band(dir, &sh_radiance, &po, cubes, &ggx, &charlie, lo.charlie_visibility, threads, &err);
     /* 7. previews */
     if (gen && st == SS_OK) {
         progress_phase(&pg, 6, "previews");
@@ -555,6 +585,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
     }
     cli_signals_unblock();
     ss_cubemap_free(&ggx);
+    ss_cubemap_free(&charlie);
     ss_cubemap_free(&src);
     if (st != SS_OK) {
         if (!quiet && pg.tty)

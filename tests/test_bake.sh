@@ -26,7 +26,7 @@ else
     echo "test_bake: neither python3 nor node to parse JSON; skipped"
     exit 77
 fi
-for f in ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h low_band.ktx2 low_band.json preview_ggx.png preview_source.png; do
+for f in ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h lookup_lb.ktx2 lookup_lb2.ktx2 lookup_lb4.ktx2 low_band.ktx2 low_band.json ggx_high.ktx2 charlie_high.ktx2 preview_ggx.png preview_source.png; do
     check "echo '$files' | grep -qx '$f'"
 done
 for f in $files; do
@@ -43,7 +43,7 @@ check "grep -aq '\"taps\": 2' '$out/lookup2.ktx2' && grep -aq '\"w_charlie\"' '$
 check "grep -aq '\"taps\": 4' '$out/lookup4.ktx2' && grep -aq '\"w3\"' '$out/lookup4.ktx2'"
 # the C header compiles and holds the table: 32 x 32 x 4 floats
 if command -v cc > /dev/null; then
-    printf '#include "%s"\nint main(void) { return sizeof splitsum_lookup == 32 * 32 * 4 * sizeof(float) && sizeof splitsum_lookup_2tap == 3 * sizeof splitsum_lookup && sizeof splitsum_lookup_4tap == 3 * sizeof splitsum_lookup && splitsum_lookup_SIZE == 32 ? 0 : 1; }\n' \
+    printf '#include "%s"\nint main(void) { return sizeof splitsum_lookup == 32 * 32 * 4 * sizeof(float) && sizeof splitsum_lookup_2tap == 3 * sizeof splitsum_lookup && sizeof splitsum_lookup_4tap == 3 * sizeof splitsum_lookup && sizeof splitsum_lookup_lb == sizeof splitsum_lookup && sizeof splitsum_lookup_lb_2tap == sizeof splitsum_lookup_2tap && sizeof splitsum_lookup_lb_4tap == sizeof splitsum_lookup_4tap && splitsum_lookup_SIZE == 32 ? 0 : 1; }\n' \
         "$out/lookup.h" > "$out.lk.c"
     check "cc -std=c11 -Wall -Werror -o '$out.lk' '$out.lk.c' && '$out.lk'"
 fi

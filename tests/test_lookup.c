@@ -259,12 +259,17 @@ static void test_beats_peers(int small)
 
 /* Rows of the committed tables, refitted: the same bits (1 and 2 taps: a GGX and a Charlie row
  * each; 4 taps: GGX row 13, r = 0.42, which continues from the committed row 12 as the fitter's
- * chain of rows does: lk_fit_row reads the previous row from the floats the table stores). Under the sanitizers (small) a reduced training set only runs the fitter through
+ * chain of rows does: lk_fit_row reads the previous row from the floats the table stores; of
+ * the tables fitted for the low-band correction, a GGX 1-tap and a Charlie 2-tap row). Under the sanitizers (small) a reduced training set only runs the fitter through
  * every path, as the full one would take minutes there. */
-static void test_regenerate(int small)
+static void test_regenerate(int small, int low_band)
 {
     lk_fit_options o;
     lk_fit_options_default(&o);
+    o.low_band = low_band;
+    const float *t1 = low_band ? ss_lookup_fitted_table_low_band(1) : ss_lookup_fitted_table();
+    const float *t2 = low_band ? ss_lookup_fitted_table_low_band(2) : ss_lookup_fitted_table2();
+    const float *t4 = low_band ? ss_lookup_fitted_table_low_band(4) : ss_lookup_fitted_table4();
     if (small) {
         o.envs = 4;
         o.rotations = 3;
@@ -280,12 +285,18 @@ static void test_regenerate(int small)
         return;
     }
     const int n = SS_LOOKUP_TABLE_SIZE;
-    const struct { int lobe, taps, row; } rows[5] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}, {1, 2, 19}, {0, 4, 13}};
-    for (int q = 0; q < 5; q++) {
+    /* the tables fitted for the low-band correction: a GGX 1-tap and a sheen 2-tap row */
+    typedef struct refit_row {
+        int lobe, taps, row;
+    } refit_row;
+    static const refit_row all[5] = {{0, 1, 24}, {1, 1, 13}, {0, 2, 19}, {1, 2, 19}, {0, 4, 13}}, lb[2] = {{0, 1, 24}, {1, 2, 19}};
+    const refit_row *rows = low_band ? lb : all;
+    const int nrows = low_band ? 2 : 5;
+    for (int q = 0; q < nrows; q++) {
         lk_cell c[SS_LOOKUP_TABLE_SIZE], prev[SS_LOOKUP_TABLE_SIZE];
         int lobe = rows[q].lobe, taps = rows[q].taps, row = rows[q].row, same = 1;
         CHECK(lk_row_continues((ss_lookup_lobe)lobe, taps, row) == (taps == 4));
-        lk_table_row(ss_lookup_fitted_table(), ss_lookup_fitted_table2(), ss_lookup_fitted_table4(), taps, row - 1, prev);
+        lk_table_row(t1, t2, t4, taps, row - 1, prev);
         lk_fit_row(&tr, (ss_lookup_lobe)lobe, taps, row, prev, c);
         for (int i = 0; i < n; i++) {
             /* got: (t_k, r_lod_k) for every tap, then the weights (2 taps: w0; 4 taps: all four) */
@@ -299,16 +310,16 @@ static void test_regenerate(int small)
                 got[2 * taps + k] = c[i].w[k];
             size_t cell = (size_t)row * n + i;
             if (taps == 1) {
-                want[0] = ss_lookup_fitted_table()[cell * 4 + 2 * lobe];
-                want[1] = ss_lookup_fitted_table()[cell * 4 + 2 * lobe + 1];
+                want[0] = t1[cell * 4 + 2 * lobe];
+                want[1] = t1[cell * 4 + 2 * lobe + 1];
             } else if (taps == 2) {
                 for (int k = 0; k < 4; k++)
-                    want[k] = ss_lookup_fitted_table2()[((size_t)lobe * n * n + cell) * 4 + k];
-                want[4] = ss_lookup_fitted_table2()[((size_t)2 * n * n + cell) * 4 + lobe];
+                    want[k] = t2[((size_t)lobe * n * n + cell) * 4 + k];
+                want[4] = t2[((size_t)2 * n * n + cell) * 4 + lobe];
             } else {
                 for (int b = 0; b < 3; b++)
                     for (int k = 0; k < 4; k++)
-                        want[4 * b + k] = ss_lookup_fitted_table4()[((size_t)b * n * n + cell) * 4 + k];
+                        want[4 * b + k] = t4[((size_t)b * n * n + cell) * 4 + k];
             }
             if (!small && memcmp(want, got, (size_t)m * sizeof(float)) != 0) {
                 fprintf(stderr, "lobe %d taps %d row %d col %d: table %a %a, refit %a %a\n", lobe, taps, row, i,
@@ -324,7 +335,8 @@ static void test_regenerate(int small)
             }
             CHECK_MSG(fabsf(wsum - 1.0f) < 1e-5f, "%d taps row %d col %d: weights sum to %.7f", taps, row, i, (double)wsum);
         }
-        CHECK_MSG(same, "%s %d-tap row %d does not regenerate bit for bit", lobe ? "charlie" : "ggx", taps, row);
+        CHECK_MSG(same, "%s %d-tap row %d%s does not regenerate bit for bit", lobe ? "charlie" : "ggx", taps, row,
+                  low_band ? " (low band)" : "");
     }
     if (small)
         printf("test_lookup: the bit-for-bit refit is left out under the sanitizers (SS_SANITIZED): the fitter ran "
@@ -338,6 +350,7 @@ int main(void)
     test_formulas();
     test_furnace(small);
     test_beats_peers(small);
-    test_regenerate(small);
+    test_regenerate(small, 0);
+    test_regenerate(small, 1);
     return test_finish("test_lookup");
 }

@@ -2,6 +2,8 @@
  * environments and writes them as C source (src/lookup/lookup_table.c), bit for bit the same on every run.
  *
  *   fit_lookup -o src/lookup/lookup_table.c [--threads T]    the committed tables
+ *   fit_lookup --low-band -o src/lookup/lookup_table_lb.c    the tables fitted for the low-band correction
+ *                                                            (every mode takes --low-band)
  *   fit_lookup --cell ggx|charlie I J                        one cell, with its errors
  *   fit_lookup --row ggx|charlie TAPS J [--from J0]          one row of the 1-, 2- or 4-tap table (4: ggx;
  *                                                            it continues from the committed row J - 1, or
@@ -27,7 +29,7 @@
 #include "splitsum/lookup.h"
 
 #define USAGE                                                                                                          \
-    "usage: fit_lookup -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "       \
+    "usage: fit_lookup [--low-band] -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "       \
     "--blend TAPS R|all | --sheen-mix\n"
 
 static double now(void)
@@ -96,8 +98,11 @@ static double blend_at(const lk_training *tr, int taps, const lk_cell *rows, dou
     return sum / n;
 }
 
-static const float *committed(int taps)
+/* The committed tables: lookup_table.c, or lookup_table_lb.c with --low-band. */
+static const float *committed(const lk_fit_options *o, int taps)
 {
+    if (o->low_band)
+        return ss_lookup_fitted_table_low_band(taps);
     return taps == 1 ? ss_lookup_fitted_table() : taps == 2 ? ss_lookup_fitted_table2() : ss_lookup_fitted_table4();
 }
 
@@ -107,7 +112,7 @@ static int blend(const lk_training *tr, int taps, const char *where)
     const int n = SS_LOOKUP_TABLE_SIZE;
     static lk_cell rows[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE];
     for (int j = 0; j < n; j++)
-        lk_table_row(committed(1), committed(2), committed(4), taps, j, &rows[j * n]);
+        lk_table_row(committed(&tr->opt, 1), committed(&tr->opt, 2), committed(&tr->opt, 4), taps, j, &rows[j * n]);
     if (strcmp(where, "all") == 0) {
         double sum = 0.0;
         int count = 0;
@@ -141,8 +146,13 @@ static void write_array(FILE *fp, const char *name, const char *size, const floa
 }
 
 /* Through the library's atomic writer: a failed run never leaves half a table behind. */
-static int write_tables(const char *path, const float *table, const float *table2, const float *table4)
+static int write_tables(const char *path, int low_band, const float *table, const float *table2, const float *table4)
 {
+    const char *sfx = low_band ? "_lb" : "";
+    char name[3][64];
+    snprintf(name[0], sizeof name[0], "ss_lookup_table%s_data", sfx);
+    snprintf(name[1], sizeof name[1], "ss_lookup_table2%s_data", sfx);
+    snprintf(name[2], sizeof name[2], "ss_lookup_table4%s_data", sfx);
     ss_error err;
     ss_error_clear(&err);
     ss_atomic_file f;
@@ -151,15 +161,15 @@ static int write_tables(const char *path, const float *table, const float *table
         return 0;
     }
     const int n = SS_LOOKUP_TABLE_SIZE;
-    fprintf(f.fp, "/* Written by tools/fit_lookup (src/lookup/fit.c): do not edit. The fitted lookup's tables,\n"
+    fprintf(f.fp, "/* Written by tools/fit_lookup%s (src/lookup/fit.c): do not edit. The fitted lookup's tables%s,\n"
                   " * layouts in splitsum/lookup.h; row j at r = (j mod %d) / %d, column i at n.v = i / %d. */\n",
-            n, n - 1, n - 1);
+            low_band ? " --low-band" : "", low_band ? " for the low-band correction" : "", n, n - 1, n - 1);
     fprintf(f.fp, "#include \"lookup/lookup_table.h\"\n\n");
-    write_array(f.fp, "ss_lookup_table_data", "SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table, n, n);
+    write_array(f.fp, name[0], "SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table, n, n);
     fprintf(f.fp, "\n");
-    write_array(f.fp, "ss_lookup_table2_data", "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table2, 3 * n, n);
+    write_array(f.fp, name[1], "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table2, 3 * n, n);
     fprintf(f.fp, "\n");
-    write_array(f.fp, "ss_lookup_table4_data", "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table4, 3 * n, n);
+    write_array(f.fp, name[2], "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table4, 3 * n, n);
     if (ferror(f.fp)) {
         ss_atomic_abort(&f);
         fprintf(stderr, "fit_lookup: %s: write failed\n", path);
@@ -182,6 +192,8 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc)
             out = argv[++i];
+        else if (strcmp(argv[i], "--low-band") == 0)
+            o.low_band = 1;
         else if (strcmp(argv[i], "--sheen-mix") == 0)
             mix = o.lambert = 1;
         else if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
@@ -249,7 +261,7 @@ int main(int argc, char **argv)
         int j0 = from >= 0 && from <= cj ? from : cj;
         for (int j = j0; j <= cj; j++) { /* a 4-tap chain continues from the committed row before j0 */
             if (j == j0 && j > 0)
-                lk_table_row(committed(1), committed(2), committed(4), taps, j - 1, prev);
+                lk_table_row(committed(&o, 1), committed(&o, 2), committed(&o, 4), taps, j - 1, prev);
             else if (j > j0)
                 memcpy(prev, c, sizeof prev);
             lk_fit_row(&tr, lb, taps, j, prev, c);
@@ -307,7 +319,7 @@ int main(int argc, char **argv)
                 e / (n * n), ek / (n * n), er / nr, ekr / nr);
     }
     fprintf(stderr, "fit: %.1f s\n", t2 - t1);
-    int ok = write_tables(out, table, table2, table4);
+    int ok = write_tables(out, o.low_band, table, table2, table4);
     free(table);
     free(table2);
     free(table4);

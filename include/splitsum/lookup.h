@@ -45,13 +45,16 @@
  *
  * Low-band correction (any lookup, any taps; src/lookup/low_band.c). Write the radiance's raw
  * (unwindowed) SH bands 0..2 as L2(l) = a + b.l + l^T C l. The L2 part of the true shaded
- * integral needs only the lobe's moments m = E[l], S = E[l l^T]; the L2 part of a tap, a zonal
- * kernel at d, only E[c] and E[c^2] of its level's kernel (c = d.l, Funk-Hecke). The shader adds
- *     delta = b.m + tr(C S) - sum_k w_k (E_k[c] b.d_k + E_k[c^2] d_k^T C d_k
- *                                         + (1 - E_k[c^2]) / 2 (tr C - d_k^T C d_k))
- * to the weighted LD (before the FGD factor), so the result is exact on any L2 environment and a
- * constant one is untouched. m and S are exact integrals of the lobe (not fitted), tabulated
- * over (n.v, r) in the frame (n, t), t the unit tangent towards R (t = 0 at n = v):
+ * integral needs only the lobe's moments m = E[l], S = E[l l^T]: a + b.m + tr(C S). The taps
+ * then read *high-pass* cubes, the LD cubes minus the L2 part of their own zonal convolution
+ * (ss_low_band_high_pass: at a texel of direction d, a + E[c] b.d + E[c^2] d^T C d
+ * + (1 - E[c^2]) / 2 (tr C - d^T C d), c = d.l, E over the level's kernel; Funk-Hecke), and
+ * the shader computes
+ *     LD = sum_k w_k HP(d_k, lod_k) + a + b.m + tr(C S)
+ * before the FGD factor: exact on any L2 environment whatever the taps, a constant environment
+ * untouched, and the bilinear reads of the coarse levels interpolate only the small high-pass
+ * part. m and S are exact integrals of the lobe (not fitted), tabulated over (n.v, r) in the
+ * frame (n, t), t the unit tangent towards R (t = 0 at n = v):
  *     m = m_n n + m_t t,  S = s_nn n n^T + s_tt t t^T + s_bb b b^T + s_nt (n t^T + t n^T),
  *     s_bb = 1 - s_nn - s_tt, so tr(C S) = s_nn n^T C n + s_tt t^T C t
  *                                          + s_bb (tr C - n^T C n - t^T C t) + 2 s_nt n^T C t.
@@ -75,6 +78,7 @@
 #include "splitsum/image.h"
 #include "splitsum/lut.h"
 #include "splitsum/parallel.h"
+#include "splitsum/prefilter.h"
 #include "splitsum/sh.h"
 
 #ifdef __cplusplus
@@ -114,11 +118,19 @@ typedef struct ss_lookup_tap {
 int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
                    ss_lookup_tap *tap);
 
+/* ss_lookup_eval with the fitted tables fitted for the low-band correction (the peers' lookups
+ * are the same): the fetch to read from the high-pass cubes (ss_low_band_high_pass). */
+int ss_lookup_eval_low_band(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
+                            ss_lookup_tap *tap);
+
 /* The committed fitted tables (layouts above): 1 tap, SS_LOOKUP_TABLE_SIZE^2 * 4 floats;
  * 2 and 4 taps, 3 SS_LOOKUP_TABLE_SIZE^2 * 4 floats each. */
 const float *ss_lookup_fitted_table(void);
 const float *ss_lookup_fitted_table2(void);
 const float *ss_lookup_fitted_table4(void);
+/* The 1-, 2- or 4-tap table fitted for the low-band correction (the same layouts; fitted with
+ * the correction in the fit's objective, docs/render.md). */
+const float *ss_lookup_fitted_table_low_band(int taps);
 
 /* Bilinear fetch of the 1-tap table, or of block `block` of the 2- or 4-tap table, at (n.v, r)
  * clamped to [0, 1]: out = 4 channels. */
@@ -131,13 +143,16 @@ int ss_lookup_taps_valid(int taps);
 
 /* The fitted table of 1, 2 or 4 taps as a 4-channel image (row 0 = r = 0), for KTX2 / EXR output. */
 ss_status ss_lookup_table_image(int taps, ss_image *out, ss_error *err);
+/* The same for the tables fitted for the low-band correction. */
+ss_status ss_lookup_table_image_low_band(int taps, ss_image *out, ss_error *err);
 
 /* A table's description (1, 2 or 4 taps), stored as KTX2 key "splitsum.lookup" and in a bake's
  * manifest: axes, channels and how a shader uses them. Returns the length, -1 if it does not fit. */
 int ss_lookup_json(int taps, char *buf, size_t n);
 
 /* The three tables as a C header: `static const float NAME[32 * 32 * 4]`, NAME_2tap[3 * 32 * 32 * 4]
- * and NAME_4tap[3 * 32 * 32 * 4], with the layouts in a comment. */
+ * and NAME_4tap[3 * 32 * 32 * 4], with the layouts in a comment; then NAME_lb, NAME_lb_2tap and
+ * NAME_lb_4tap, the tables fitted for the low-band correction. */
 ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *err);
 
 /* ---- low-band correction (above) ---- */
@@ -145,9 +160,10 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
 #define SS_LOOKUP_MOMENT_COLS 64
 #define SS_LOOKUP_MOMENT_ROWS 32
 
-/* The L2 radiance as a quadratic form, per channel: b[axis][rgb], and C as cm[k][rgb] with
- * k = xx, yy, zz, xy, yz, xz (a, the constant, is not needed). */
+/* The L2 radiance as a quadratic form, per channel: a[rgb], b[axis][rgb], and C as cm[k][rgb]
+ * with k = xx, yy, zz, xy, yz, xz. */
 typedef struct ss_low_band {
+    float a[3];
     float b[3][3];
     float cm[6][3];
 } ss_low_band;
@@ -166,12 +182,18 @@ ss_status ss_lookup_moments_compute(ss_charlie_visibility vis, int threads, cons
  * linear blend of the two levels' values, as the trilinear fetch blends their texels. */
 void ss_lookup_level_moments(ss_lookup_lobe lobe, int hdrp_weight, double roughness, float out[2]);
 
-/* The correction `delta` (per channel, added to the taps' weighted LD) at (n, v, r) for the
- * lookup's taps, with tap_moments[k] the E[c], E[c^2] of the level tap k reads and schlick[c]
- * the weight w of the Schlick part (GGX; ignored for Charlie). */
+/* The true lobe's L2 term b.m + tr(C S) per channel at (n, v, r), from the moment table;
+ * schlick[c] the weight w of the Schlick part (GGX; ignored for Charlie). */
 void ss_lookup_low_band(const float *moments, const ss_low_band *env, ss_lookup_lobe lobe, const float n[3],
-                        const float v[3], float r, const float schlick[3], const ss_lookup_tap *tap, int taps,
-                        const float (*tap_moments)[2], float delta[3]);
+                        const float v[3], float r, const float schlick[3], float out[3]);
+
+/* The high-pass LD cube (in place): every texel of every level minus the L2 part of its zonal
+ * convolution, a + E[c] b.d + E[c^2] d^T C d + (1 - E[c^2]) / 2 (tr C - d^T C d) at its
+ * direction d. Read at the taps instead of the LD, plus a and the true lobe's L2 term
+ * (ss_lookup_low_band with no taps), it corrects the low band as the tap moments do, and the
+ * bilinear reads of the coarse levels then interpolate only the small high-pass part. */
+ss_status ss_low_band_high_pass(ss_cubemap *ld, ss_lookup_lobe lobe, ss_mapping mapping, int hdrp_weight,
+                                const ss_low_band *env, ss_error *err);
 
 const char *ss_lookup_name(ss_lookup kind);
 /* -1 when `s` names no lookup. */

@@ -416,10 +416,16 @@ static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, 
         const lk_env *env = &tr->env[e];
         for (int k = 0; k < o->rotations; k++) {
             const double *rot = tr->rot[k];
-            double t = 0.0, d[3], nw[3], tw[3];
+            double t = 0.0, tlow = 0.0, d[3], nw[3], tw[3];
             for (int p = 0; p < nq; p++) {
                 rotate(rot, q[p].l, d);
                 t += q[p].w * lk_env_smooth(env, d);
+                if (o->low_band) { /* the true lobe's L2 term, b.l + l^T C l, over the same points */
+                    const float *c = env->l2c;
+                    tlow += q[p].w * (env->l2b[0] * d[0] + env->l2b[1] * d[1] + env->l2b[2] * d[2] + c[0] * d[0] * d[0] +
+                                    c[1] * d[1] * d[1] + c[2] * d[2] * d[2] +
+                                    2.0 * (c[3] * d[0] * d[1] + c[4] * d[1] * d[2] + c[5] * d[0] * d[2]));
+                }
             }
             for (int c = 0; c < env->caps; c++) {
                 double cl[3];
@@ -433,7 +439,9 @@ static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, 
                 sp->n[c] = (float)nw[c];
                 sp->tr[c] = (float)tw[c];
             }
-            sp->y = fgd > 0.0 ? t / fgd : 0.0;
+            /* with the low-band correction the chains are high-pass (lk_env), and the shader adds
+             * a and the true lobe's L2 term: the taps must match the rest */
+            sp->y = fgd > 0.0 ? (t - tlow) / fgd - (o->low_band ? env->l2a : 0.0) : 0.0;
             sp->weight = 1.0 / env->mean;
             sp->ld = lobe == SS_LOOKUP_CHARLIE ? &env->charlie : &env->ggx;
             sp->ggx = &env->ggx;

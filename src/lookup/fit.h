@@ -33,6 +33,9 @@ typedef struct lk_env {
     int caps;
     double mean; /* mean radiance over the sphere (of the rasterised cube) */
     ss_cubemap ggx, charlie, lambert; /* lambert: only with lk_fit_options.lambert, face charlie_size */
+    /* with lk_fit_options.low_band: the rasterised cube's L2 radiance (channel 0 of
+     * ss_low_band_from_sh); ggx and charlie are then its high-pass chains (ss_low_band_high_pass) */
+    float l2a, l2b[3], l2c[6];
 } lk_env;
 
 typedef struct lk_fit_options {
@@ -42,6 +45,9 @@ typedef struct lk_fit_options {
     int charlie_size;  /* face width of the Charlie LD chains (default 32, as bake makes them) */
     int points;        /* quadrature points per strategy along a side: points^2 (default 24) */
     int lambert;       /* also build each environment's Lambert cube (lk_fit_sheen_mix; default 0) */
+    int low_band;      /* 1: fit for the low-band correction (splitsum/lookup.h): the taps read the
+                          high-pass chains and are judged with a and the true lobe's L2 term
+                          added, the tables of lookup_table_lb.c */
     ss_charlie_visibility vis;
     int threads;
     const ss_executor *executor;

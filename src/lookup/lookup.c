@@ -40,6 +40,11 @@ const float *ss_lookup_fitted_table4(void)
     return ss_lookup_table4_data;
 }
 
+const float *ss_lookup_fitted_table_low_band(int taps)
+{
+    return taps == 4 ? ss_lookup_table4_lb_data : taps == 2 ? ss_lookup_table2_lb_data : ss_lookup_table_lb_data;
+}
+
 /* Bilinear, clamped fetch of an N x N block of 4-channel texels with "endpoints" axes. */
 static void block_sample(const float *block, float nov, float r, float out[4])
 {
@@ -95,8 +100,31 @@ static float saturate(float x)
     return x < 0.0f ? 0.0f : x > 1.0f ? 1.0f : x;
 }
 
+static int eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
+                ss_lookup_tap *tap, const float *table, const float *table2, const float *table4);
+
 int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
                    ss_lookup_tap *tap)
+{
+    return eval(kind, lobe, taps, n, v, r, tap, ss_lookup_table_data, ss_lookup_table2_data, ss_lookup_table4_data);
+}
+
+int ss_lookup_eval_low_band(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
+                            ss_lookup_tap *tap)
+{
+    return eval(kind, lobe, taps, n, v, r, tap, ss_lookup_table_lb_data, ss_lookup_table2_lb_data,
+                ss_lookup_table4_lb_data);
+}
+
+/* The N x N block `block` of a 3-block table. */
+static const float *block_of(const float *table, int block)
+{
+    const size_t n = SS_LOOKUP_TABLE_SIZE;
+    return table + (size_t)block * n * n * 4;
+}
+
+static int eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,
+                ss_lookup_tap *tap, const float *table, const float *table2, const float *table4)
 {
     float nv = n[0] * v[0] + n[1] * v[1] + n[2] * v[2];
     float refl[3];
@@ -128,9 +156,9 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[
             /* blocks 0 and 1: taps (0, 1) and (2, 3); block 2: the four weights, which sum to 1
              * in every texel and so in every bilinear blend of texels */
             float w[4];
-            ss_lookup_fitted_sample4(2, nv, r, w);
+            block_sample(block_of(table4, 2), nv, r, w);
             for (int b = 0; b < 2; b++) {
-                ss_lookup_fitted_sample4(b, nv, r, t);
+                block_sample(block_of(table4, b), nv, r, t);
                 for (int h = 0; h < 2; h++) {
                     int k = 2 * b + h;
                     mix_dir(n, refl, t[2 * h], tap[k].dir);
@@ -143,8 +171,8 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[
         }
         if (taps >= 2) { /* Charlie at 4 taps: its 2-tap table (no 4-tap sheen table) */
             float w[4];
-            ss_lookup_fitted_sample2(lobe == SS_LOOKUP_CHARLIE ? 1 : 0, nv, r, t);
-            ss_lookup_fitted_sample2(2, nv, r, w);
+            block_sample(block_of(table2, lobe == SS_LOOKUP_CHARLIE ? 1 : 0), nv, r, t);
+            block_sample(block_of(table2, 2), nv, r, w);
             float w0 = saturate(w[lobe == SS_LOOKUP_CHARLIE ? 1 : 0]);
             for (int k = 0; k < 2; k++) {
                 mix_dir(n, refl, t[2 * k], tap[k].dir);
@@ -155,7 +183,7 @@ int ss_lookup_eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[
             }
             return 2;
         }
-        ss_lookup_fitted_sample(nv, r, t);
+        block_sample(table, nv, r, t);
         int k = lobe == SS_LOOKUP_CHARLIE ? 2 : 0;
         mix_dir(n, refl, t[k], tap->dir);
         tap->r_lod = saturate(t[k + 1]);

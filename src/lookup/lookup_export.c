@@ -6,16 +6,32 @@
 #include "io/formats.h"
 #include "lookup/lookup_table.h"
 
-ss_status ss_lookup_table_image(int taps, ss_image *out, ss_error *err)
+static const float *table_of(int taps, int low_band)
+{
+    if (low_band)
+        return ss_lookup_fitted_table_low_band(taps);
+    return taps == 1 ? ss_lookup_table_data : taps == 2 ? ss_lookup_table2_data : ss_lookup_table4_data;
+}
+
+static ss_status table_image(int taps, int low_band, ss_image *out, ss_error *err)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
     if (!ss_lookup_taps_valid(taps))
         return ss_error_set(err, SS_ERR_INVALID_ARG, "lookup: %d taps (1, 2 or 4)", taps);
     ss_status st = ss_image_alloc(out, n, taps == 1 ? n : 3 * n, 4, err);
     if (st == SS_OK)
-        memcpy(out->data, taps == 1 ? ss_lookup_table_data : taps == 2 ? ss_lookup_table2_data : ss_lookup_table4_data,
-               taps == 1 ? sizeof ss_lookup_table_data : sizeof ss_lookup_table2_data);
+        memcpy(out->data, table_of(taps, low_band), taps == 1 ? sizeof ss_lookup_table_data : sizeof ss_lookup_table2_data);
     return st;
+}
+
+ss_status ss_lookup_table_image(int taps, ss_image *out, ss_error *err)
+{
+    return table_image(taps, 0, out, err);
+}
+
+ss_status ss_lookup_table_image_low_band(int taps, ss_image *out, ss_error *err)
+{
+    return table_image(taps, 1, out, err);
 }
 
 int ss_lookup_json(int taps, char *buf, size_t n)
@@ -76,10 +92,15 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
                 " * (t2, r_lod2, t3, r_lod3), weights (w0, w1, w2, w3), which sum to 1. */\n",
             ident, n, 3 * n, n, n);
     fprintf(fp, "#define %s_SIZE %d\n", ident, n);
-    for (int t = 1; t <= 4; t *= 2) {
-        const float *data = t == 1 ? ss_lookup_table_data : t == 2 ? ss_lookup_table2_data : ss_lookup_table4_data;
+    fprintf(fp, "/* %s_lb, %s_lb_2tap, %s_lb_4tap: the same three, fitted for the low-band correction (read\n"
+                " * the high-pass cubes with them). */\n",
+            ident, ident, ident);
+    for (int k = 0; k < 6; k++) {
+        int t = 1 << (k % 3), lb = k >= 3;
+        const float *data = table_of(t, lb);
         int texels = (t == 1 ? 1 : 3) * n * n;
-        fprintf(fp, "\nstatic const float %s%s[%d] = {\n", ident, t == 1 ? "" : t == 2 ? "_2tap" : "_4tap", texels * 4);
+        fprintf(fp, "\nstatic const float %s%s%s[%d] = {\n", ident, lb ? "_lb" : "", t == 1 ? "" : t == 2 ? "_2tap" : "_4tap",
+                texels * 4);
         for (int i = 0; i < texels; i++) {
             const float *p = data + (size_t)i * 4;
             fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);

@@ -8,5 +8,9 @@
 extern const float ss_lookup_table_data[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
 extern const float ss_lookup_table2_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
 extern const float ss_lookup_table4_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
+/* the same three, fitted for the low-band correction (lookup_table_lb.c, fit_lookup --low-band) */
+extern const float ss_lookup_table_lb_data[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
+extern const float ss_lookup_table2_lb_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
+extern const float ss_lookup_table4_lb_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
 
 #endif

@@ -4,11 +4,12 @@
  * into its L2 part L2(l) = a + b.l + l^T C l (the raw, unwindowed SH bands 0..2) and the rest.
  * The L2 part of the true integral needs only the lobe's first and second moments,
  *     Int L2 K = a + b.m + tr(C S),  m = E_K[l], S = E_K[l l^T],
- * and so does the L2 part of a zonal LD tap at d (Funk-Hecke): m = E[c] d,
- * S = E[c^2] d d^T + (1 - E[c^2]) / 2 (I - d d^T), c = d.l. The correction adds the true L2
- * term and removes the taps' own: the result is exact on any L2 environment, whatever the taps,
- * and a constant environment is untouched (only b and C enter). It is a control variate in the
- * sense of Monte Carlo integration; the moments are exact integrals of the BRDF, not fits. */
+ * and so does the L2 part of a zonal LD level at d (Funk-Hecke): m = E[c] d,
+ * S = E[c^2] d d^T + (1 - E[c^2]) / 2 (I - d d^T), c = d.l. The high-pass cubes hold the LD
+ * minus that part at every texel; the taps read them and the shader adds the true lobe's L2
+ * term: the result is exact on any L2 environment, whatever the taps, and a constant
+ * environment is untouched. It is a control variate in the sense of Monte Carlo integration;
+ * the moments are exact integrals of the BRDF, not fits. */
 #include <math.h>
 #include <string.h>
 
@@ -160,10 +161,16 @@ void ss_lookup_level_moments(ss_lookup_lobe lobe, int hdrp_weight, double roughn
 void ss_low_band_from_sh(const ss_sh *radiance, ss_low_band *out)
 {
     memset(out, 0, sizeof *out);
-    if (radiance->bands < 2)
+    if (radiance->bands < 1)
         return;
+    if (radiance->bands < 2) {
+        for (int c = 0; c < 3; c++)
+            out->a[c] = (float)(0.282095 * radiance->c[0][c]);
+        return;
+    }
     for (int c = 0; c < 3; c++) {
         const double k1 = 0.488603, k2 = 0.546274;
+        out->a[c] = (float)(0.282095 * radiance->c[0][c] - (radiance->bands >= 3 ? 0.315392 * radiance->c[6][c] : 0.0));
         out->b[0][c] = (float)(k1 * radiance->c[3][c]);
         out->b[1][c] = (float)(k1 * radiance->c[1][c]);
         out->b[2][c] = (float)(k1 * radiance->c[2][c]);
@@ -211,8 +218,7 @@ static void moment_sample(const float *table, int block, float x01, float r, flo
 }
 
 void ss_lookup_low_band(const float *moments, const ss_low_band *env, ss_lookup_lobe lobe, const float n[3],
-                        const float v[3], float r, const float schlick[3], const ss_lookup_tap *tap, int taps,
-                        const float (*tap_moments)[2], float delta[3])
+                        const float v[3], float r, const float schlick[3], float out[3])
 {
     float nv = dot3(n, v), t[3], len = 0.0f;
     for (int c = 0; c < 3; c++) { /* the tangent towards R: -(v - (n.v) n), normalised */
@@ -242,11 +248,32 @@ void ss_lookup_low_band(const float *moments, const ss_low_band *env, ss_lookup_
                        2.0f * k[q][4] * nCt;
         }
         float w = kernels == 2 ? schlick[c] : 0.0f;
-        float d = (1.0f - w) * truth[0] + (kernels == 2 ? w * truth[1] : 0.0f);
-        for (int i = 0; i < taps; i++) {
-            float dCd = quad(env, c, tap[i].dir, tap[i].dir), e2 = tap_moments[i][1];
-            d -= tap[i].weight * (tap_moments[i][0] * dot3(b, tap[i].dir) + e2 * dCd + 0.5f * (1.0f - e2) * (tr - dCd));
-        }
-        delta[c] = d;
+        out[c] = (1.0f - w) * truth[0] + (kernels == 2 ? w * truth[1] : 0.0f);
     }
+}
+
+ss_status ss_low_band_high_pass(ss_cubemap *ld, ss_lookup_lobe lobe, ss_mapping mapping, int hdrp_weight,
+                                const ss_low_band *env, ss_error *err)
+{
+    if (!ld || !ld->data || !env)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "low band: invalid cube");
+    float tr[3];
+    for (int c = 0; c < 3; c++)
+        tr[c] = env->cm[0][c] + env->cm[1][c] + env->cm[2][c];
+    for (int l = 0; l < ld->levels; l++) {
+        float m[2];
+        ss_lookup_level_moments(lobe, hdrp_weight, ss_level_roughness(mapping, l, ld->levels), m);
+        int w = ss_level_size(ld->size, l);
+        for (int f = 0; f < 6; f++)
+            for (int y = 0; y < w; y++)
+                for (int x = 0; x < w; x++) {
+                    float d[3], *p = ss_cubemap_texel(ld, l, f, x, y);
+                    ss_texel_dir(f, x, y, w, d);
+                    for (int c = 0; c < 3; c++) {
+                        float dcd = quad(env, c, d, d), bd = env->b[0][c] * d[0] + env->b[1][c] * d[1] + env->b[2][c] * d[2];
+                        p[c] -= env->a[c] + m[0] * bd + m[1] * dcd + 0.5f * (1.0f - m[1]) * (tr[c] - dcd);
+                    }
+                }
+    }
+    return SS_OK;
 }

@@ -37,11 +37,11 @@ typedef struct render_job {
     int row_kind[3];
     int width, height;
     rd_fgd fgd;
-    /* the low-band correction (opt->low_band): the moment table, the source's L2 radiance, and
-     * E[c], E[c^2] of every level of the GGX and Charlie cubes */
+    /* the low-band correction (opt->low_band): the moment table, the source's L2 radiance and
+     * the high-pass GGX and Charlie cubes */
     float *moments;
     ss_low_band l2;
-    float level_moments[2][SS_MAX_LEVELS][2];
+    ss_render_set high_pass;
 } render_job;
 
 void rd_fgd_init(const ss_lut_options *o, rd_fgd *fgd)
@@ -94,22 +94,13 @@ static void ld_fetch(const ss_render_set *s, const ss_lookup_tap *tap, int taps,
     }
 }
 
-/* The low-band correction (splitsum/lookup.h) added to the taps' LD, clamped at 0 as a shader
- * would. */
+/* The low-band correction (splitsum/lookup.h): the taps read the high-pass cubes, then a and the
+ * true lobe's L2 term are added, and the sum is clamped at 0 as a shader would. */
 static void low_band(const render_job *j, int kind, double r, const float n[3], const float v[3],
                      const ss_lookup_tap *tap, int taps, float ld[4])
 {
     const ss_render_set *s = j->set;
-    float tm[SS_LOOKUP_MAX_TAPS][2], schlick[3] = {0.0f, 0.0f, 0.0f};
-    for (int k = 0; k < taps; k++) {
-        int c = tap[k].cube == SS_LOOKUP_CHARLIE;
-        const ss_cubemap *cm = c ? &s->charlie : &s->ggx;
-        double lod = rd_lod_from_roughness(c ? s->charlie_mapping : s->ggx_mapping, tap[k].r_lod, cm->levels);
-        int l0 = (int)lod, l1 = l0 + 1 < cm->levels ? l0 + 1 : l0;
-        float f = (float)(lod - l0);
-        for (int q = 0; q < 2; q++)
-            tm[k][q] = j->level_moments[c][l0][q] + f * (j->level_moments[c][l1][q] - j->level_moments[c][l0][q]);
-    }
+    float schlick[3] = {0.0f, 0.0f, 0.0f};
     if (kind != SS_RENDER_SHEEN) {
         rd_material m;
         rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
@@ -123,10 +114,11 @@ static void low_band(const render_job *j, int kind, double r, const float n[3], 
         }
     }
     float d[3];
+    ld_fetch(&j->high_pass, tap, taps, ld);
     ss_lookup_low_band(j->moments, &j->l2, kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, n, v, (float)r,
-                       schlick, tap, taps, (const float(*)[2])tm, d);
+                       schlick, d);
     for (int c = 0; c < 3; c++) {
-        float o = ld[c] + d[c];
+        float o = ld[c] + j->l2.a[c] + d[c];
         ld[c] = o > 0.0f ? o : 0.0f;
     }
 }
@@ -142,12 +134,13 @@ static void shade_split(const render_job *j, ss_lookup lookup, int kind, double 
     ss_lookup_tap tap[SS_LOOKUP_MAX_TAPS];
     int taps = j->opt->taps > 1 ? j->opt->taps : 1;
     int lobe = kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX;
-    int nt = ss_lookup_eval(lookup, (ss_lookup_lobe)lobe, taps, nf, v, (float)r, tap);
+    int nt = (j->moments ? ss_lookup_eval_low_band : ss_lookup_eval)(lookup, (ss_lookup_lobe)lobe, taps, nf, v, (float)r, tap);
     if (kind == SS_RENDER_SHEEN && j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
         memcpy(tap[0].dir, nf, sizeof tap[0].dir);
-    ld_fetch(s, tap, nt, ld);
     if (j->moments)
         low_band(j, kind, r, nf, v, tap, nt, ld);
+    else
+        ld_fetch(s, tap, nt, ld);
     double rgb[3];
     for (int c = 0; c < 3; c++)
         rgb[c] = ld[c] * k[c];
@@ -330,7 +323,8 @@ void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const 
 }
 
 /* The moment table, the L2 radiance of the source (its raw SH bands 0..2, what a bake writes to
- * low_band.json) and the level moments of both cubes (of the karis weight, the bake's default). */
+ * low_band.json) and the high-pass copies of both cubes (of the karis weight, the bake's
+ * default; what a bake writes as ggx_high.ktx2 and charlie_high.ktx2). */
 static ss_status low_band_init(const ss_render_set *set, const ss_render_options *opt, render_job *j, ss_error *err)
 {
     ss_sh sh;
@@ -342,19 +336,26 @@ static ss_status low_band_init(const ss_render_set *set, const ss_render_options
     if (!j->moments)
         return ss_error_set(err, SS_ERR_NOMEM, "render: out of memory for the moment table");
     st = ss_lookup_moments_compute(set->lut_opt.charlie_visibility, opt->threads, opt->executor, j->moments, err);
-    if (st != SS_OK) {
-        free(j->moments);
-        j->moments = NULL;
-        return st;
-    }
-    for (int c = 0; c < 2; c++) {
-        const ss_cubemap *cm = c ? &set->charlie : &set->ggx;
-        ss_mapping mp = c ? set->charlie_mapping : set->ggx_mapping;
-        for (int l = 0; l < cm->levels; l++)
-            ss_lookup_level_moments(c ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, 0, ss_level_roughness(mp, l, cm->levels),
-                                    j->level_moments[c][l]);
-    }
-    return SS_OK;
+    j->high_pass = *set;
+    memset(&j->high_pass.ggx, 0, sizeof j->high_pass.ggx);
+    memset(&j->high_pass.charlie, 0, sizeof j->high_pass.charlie);
+    if (st == SS_OK)
+        st = ss_cubemap_copy(&j->high_pass.ggx, &set->ggx, err);
+    if (st == SS_OK)
+        st = ss_low_band_high_pass(&j->high_pass.ggx, SS_LOOKUP_GGX, set->ggx_mapping, 0, &j->l2, err);
+    if (st == SS_OK && set->charlie.data)
+        st = ss_cubemap_copy(&j->high_pass.charlie, &set->charlie, err);
+    if (st == SS_OK && set->charlie.data)
+        st = ss_low_band_high_pass(&j->high_pass.charlie, SS_LOOKUP_CHARLIE, set->charlie_mapping, 0, &j->l2, err);
+    return st;
+}
+
+static void low_band_free(render_job *j)
+{
+    free(j->moments);
+    j->moments = NULL;
+    ss_cubemap_free(&j->high_pass.ggx);
+    ss_cubemap_free(&j->high_pass.charlie);
 }
 
 ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_render_result *res, ss_error *err)
@@ -427,6 +428,7 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
     if (opt->low_band) {
         st = low_band_init(set, opt, &j, err);
         if (st != SS_OK) {
+            low_band_free(&j);
             rd_env_free(&env);
             ss_render_result_free(res);
             return st;
@@ -434,7 +436,7 @@ ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_r
     }
     ss_parallel_for(opt->executor, opt->threads, j.height, render_row, &j);
     rd_env_free(&env);
-    free(j.moments);
+    low_band_free(&j);
 
     res->spheres = rows * res->cols;
     for (int l = 0; l < res->lookups; l++)

@@ -1,13 +1,13 @@
 // splitsum's low-band correction (splitsum/lookup.h, docs/shading.md): makes any lookup exact on
-// the environment's SH bands 0..2. Add splitsumLowBandLobe() minus the weighted
-// splitsumLowBandTap() of every tap to the taps' weighted LD, then clamp at 0, then multiply by
-// the FGD factor as before.
+// the environment's SH bands 0..2. Read the lookup's taps from the high-pass cubes
+// (ggx_high.ktx2, charlie_high.ktx2) instead of the LD cubes, add splitsumL2A and
+// splitsumLowBandLobe() to their weighted sum, clamp at 0, then multiply by the FGD factor as
+// before.
 //
 // Bind low_band.ktx2 (64 x 128, RGBA32F) as splitsumMoments, bilinear, clamp to edge; upload
-// low_band.json's "b" as splitsumL2B[3] (x, y, z; each RGB), "c" as splitsumL2C[6] (xx, yy, zz,
-// xy, yz, xz; each RGB) and a cube's "*_level_moments" as splitsumLevelMoment[] (E[c], E[c^2]
-// per LD level; splitsumLevelCount of them).
-// Cost: 2-3 extra 2D fetches per pixel, an acos, and about 60 ALU for the lobe and 25 per tap.
+// low_band.json's "a" as splitsumL2A (RGB), "b" as splitsumL2B[3] (x, y, z; each RGB) and "c" as
+// splitsumL2C[6] (xx, yy, zz, xy, yz, xz; each RGB).
+// Cost: 2-3 extra 2D fetches per pixel, an acos and about 60 ALU; the taps cost what they did.
 const float SPLITSUM_PI = 3.14159265358979;
 
 vec3 splitsumL2Linear(vec3 d)
@@ -52,21 +52,4 @@ vec3 splitsumLowBandLobe(vec3 n, vec3 v, float roughness, int lobe, vec3 schlick
     m = splitsumMoment(x, roughness, 1);
     vec3 part = m.x * bn + m.y * bt + m.z * nCn + m.w * tCt + (1.0 - m.z - m.w) * (trC - nCn - tCt) + 2.0 * snt.y * nCt;
     return mix(term, part, schlick);
-}
-
-// E[c], E[c^2] of the LD kernel at a (fractional) level, blended as the trilinear fetch blends.
-vec2 splitsumLevelMoments(float lod)
-{
-    float l = clamp(lod, 0.0, float(splitsumLevelCount - 1));
-    int l0 = int(floor(l));
-    int l1 = min(l0 + 1, splitsumLevelCount - 1);
-    return mix(splitsumLevelMoment[l0], splitsumLevelMoment[l1], l - float(l0));
-}
-
-// One tap's own L2 term: its zonal kernel at unit direction d with level moments e.
-vec3 splitsumLowBandTap(vec3 d, vec2 e)
-{
-    vec3 trC = splitsumL2C[0] + splitsumL2C[1] + splitsumL2C[2];
-    vec3 dCd = splitsumL2Quad(d, d);
-    return e.x * splitsumL2Linear(d) + e.y * dCd + 0.5 * (1.0 - e.y) * (trC - dCd);
 }

@@ -1,6 +1,6 @@
 // splitsum's low-band correction in HLSL: the same functions as low_band.glsl (read its comment);
 // bind low_band.ktx2 as SplitsumMoments with a bilinear clamp sampler LinearClamp, and the
-// constants SplitsumL2B[3], SplitsumL2C[6], SplitsumLevelMoment[], SplitsumLevelCount.
+// constants SplitsumL2A, SplitsumL2B[3], SplitsumL2C[6].
 static const float SPLITSUM_PI = 3.14159265358979;
 
 float3 SplitsumL2Linear(float3 d)
@@ -40,19 +40,4 @@ float3 SplitsumLowBandLobe(float3 n, float3 v, float roughness, int lobe, float3
     m = SplitsumMoment(x, roughness, 1);
     float3 part = m.x * bn + m.y * bt + m.z * nCn + m.w * tCt + (1.0 - m.z - m.w) * (trC - nCn - tCt) + 2.0 * snt.y * nCt;
     return lerp(term, part, schlick);
-}
-
-float2 SplitsumLevelMoments(float lod)
-{
-    float l = clamp(lod, 0.0, float(SplitsumLevelCount - 1));
-    int l0 = int(floor(l));
-    int l1 = min(l0 + 1, SplitsumLevelCount - 1);
-    return lerp(SplitsumLevelMoment[l0], SplitsumLevelMoment[l1], l - float(l0));
-}
-
-float3 SplitsumLowBandTap(float3 d, float2 e)
-{
-    float3 trC = SplitsumL2C[0] + SplitsumL2C[1] + SplitsumL2C[2];
-    float3 dCd = SplitsumL2Quad(d, d);
-    return e.x * SplitsumL2Linear(d) + e.y * dCd + 0.5 * (1.0 - e.y) * (trC - dCd);
 }
