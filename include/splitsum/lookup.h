@@ -178,8 +178,8 @@ ss_status ss_lookup_moments_compute(ss_charlie_visibility vis, int threads, cons
                                     ss_error *err);
 
 /* E[c] and E[c^2] of the normalised LD kernel of a level of perceptual roughness r (the GGX
- * lobe with the karis weight, or hdrp_weight, or Charlie). A fetch between two levels takes the
- * linear blend of the two levels' values, as the trilinear fetch blends their texels. */
+ * lobe with the karis weight, or hdrp_weight, or Charlie): what ss_low_band_high_pass removes
+ * from each level. */
 void ss_lookup_level_moments(ss_lookup_lobe lobe, int hdrp_weight, double roughness, float out[2]);
 
 /* The true lobe's L2 term b.m + tr(C S) per channel at (n, v, r), from the moment table;

@@ -93,7 +93,9 @@ typedef struct ss_render_options {
     ss_render_diffuse diffuse; /* dielectric diffuse: SH (default) or the Lambert cube */
     int taps;               /* the fitted lookup's variant: 1 (default, 0 means 1), 2 or 4 taps */
     int low_band;           /* 1: every lookup's specular and sheen with the low-band correction
-                               (splitsum/lookup.h) from the source's L2 radiance; 0: none (default) */
+                               (splitsum/lookup.h) from the source's L2 radiance: the taps read the
+                               high-pass cubes, the fitted lookup its tables fitted for it; 0: none
+                               (default) */
     int oracle_bins;        /* > 0: also the 1-tap floor (ss_render_oracle) over this many n.v bins,
                                at most SS_RENDER_ORACLE_MAX_BINS; 0: none (default) */
     uint32_t seed;
