@@ -165,7 +165,8 @@ if(SPLITSUM_TESTS)
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     target_compile_options(${name} PRIVATE ${SS_WARNINGS})
     target_compile_definitions(${name} PRIVATE SS_SHARED_DATA="${SS_SHARED_DATA}"
-      SS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/testtmp" SS_CLI="$<TARGET_FILE:splitsum_cli>")
+      SS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/testtmp" SS_CLI="$<TARGET_FILE:splitsum_cli>"
+      SS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     target_link_libraries(${name} PRIVATE splitsum Threads::Threads)
     if(SPLITSUM_GPU)
       # test_gpu's engine path drives Vulkan through the library's volk (src/gpu/vk.h).
