@@ -26,6 +26,7 @@
 
 #include "io/formats.h"
 #include "lookup/fit.h"
+#include "lookup/lookup_table.h"
 #include "splitsum/lookup.h"
 
 #define USAGE                                                                                                          \
@@ -101,9 +102,7 @@ static double blend_at(const lk_training *tr, int taps, const lk_cell *rows, dou
 /* The committed tables: lookup_table.c, or lookup_table_lb.c with --low-band. */
 static const float *committed(const lk_fit_options *o, int taps)
 {
-    if (o->low_band)
-        return ss_lookup_fitted_table_low_band(taps);
-    return taps == 1 ? ss_lookup_fitted_table() : taps == 2 ? ss_lookup_fitted_table2() : ss_lookup_fitted_table4();
+    return ss_lookup_table_of(taps, o->low_band);
 }
 
 /* --blend: the committed GGX table's error between its rows. */

@@ -421,10 +421,10 @@ static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, 
                 rotate(rot, q[p].l, d);
                 t += q[p].w * lk_env_smooth(env, d);
                 if (o->low_band) { /* the true lobe's L2 term, b.l + l^T C l, over the same points */
-                    const float *c = env->l2c;
-                    tlow += q[p].w * (env->l2b[0] * d[0] + env->l2b[1] * d[1] + env->l2b[2] * d[2] + c[0] * d[0] * d[0] +
-                                    c[1] * d[1] * d[1] + c[2] * d[2] * d[2] +
-                                    2.0 * (c[3] * d[0] * d[1] + c[4] * d[1] * d[2] + c[5] * d[0] * d[2]));
+                    const float(*b)[3] = env->l2.b, (*c)[3] = env->l2.cm;
+                    tlow += q[p].w * (b[0][0] * d[0] + b[1][0] * d[1] + b[2][0] * d[2] + c[0][0] * d[0] * d[0] +
+                                      c[1][0] * d[1] * d[1] + c[2][0] * d[2] * d[2] +
+                                      2.0 * (c[3][0] * d[0] * d[1] + c[4][0] * d[1] * d[2] + c[5][0] * d[0] * d[2]));
                 }
             }
             for (int c = 0; c < env->caps; c++) {
@@ -441,7 +441,7 @@ static int problem_init(const lk_training *tr, ss_lookup_lobe lobe, double nov, 
             }
             /* with the low-band correction the chains are high-pass (lk_env), and the shader adds
              * a and the true lobe's L2 term: the taps must match the rest */
-            sp->y = fgd > 0.0 ? (t - tlow) / fgd - (o->low_band ? env->l2a : 0.0) : 0.0;
+            sp->y = fgd > 0.0 ? (t - tlow) / fgd - (o->low_band ? env->l2.a[0] : 0.0) : 0.0;
             sp->weight = 1.0 / env->mean;
             sp->ld = lobe == SS_LOOKUP_CHARLIE ? &env->charlie : &env->ggx;
             sp->ggx = &env->ggx;

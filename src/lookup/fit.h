@@ -33,9 +33,10 @@ typedef struct lk_env {
     int caps;
     double mean; /* mean radiance over the sphere (of the rasterised cube) */
     ss_cubemap ggx, charlie, lambert; /* lambert: only with lk_fit_options.lambert, face charlie_size */
-    /* with lk_fit_options.low_band: the rasterised cube's L2 radiance (channel 0 of
-     * ss_low_band_from_sh); ggx and charlie are then its high-pass chains (ss_low_band_high_pass) */
-    float l2a, l2b[3], l2c[6];
+    /* with lk_fit_options.low_band: the rasterised cube's L2 radiance (ss_low_band_from_sh; the
+     * environment is monochrome, the fit reads channel 0); ggx and charlie are then its high-pass
+     * chains (ss_low_band_high_pass) */
+    ss_low_band l2;
 } lk_env;
 
 typedef struct lk_fit_options {

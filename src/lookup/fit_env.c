@@ -189,20 +189,13 @@ static void splat_cap(ss_cubemap *cm, const lk_cap *c)
 }
 
 /* The environment's L2 radiance, as a bake projects it from its source (low_band.json). */
-static ss_status low_band_env(const lk_fit_options *o, const ss_cubemap *raster, lk_env *e, ss_low_band *lb,
-                              ss_error *err)
+static ss_status low_band_env(const lk_fit_options *o, const ss_cubemap *raster, lk_env *e, ss_error *err)
 {
     ss_sh sh;
     ss_status st = ss_sh_project(raster, 0, 3, o->threads, o->executor, &sh, err);
-    if (st != SS_OK)
-        return st;
-    ss_low_band_from_sh(&sh, lb);
-    e->l2a = lb->a[0];
-    for (int k = 0; k < 3; k++)
-        e->l2b[k] = lb->b[k][0];
-    for (int k = 0; k < 6; k++)
-        e->l2c[k] = lb->cm[k][0];
-    return SS_OK;
+    if (st == SS_OK)
+        ss_low_band_from_sh(&sh, &e->l2);
+    return st;
 }
 
 static ss_status env_build(const lk_fit_options *o, int index, lk_env *e, ss_fast_filter *fast, ss_error *err)
@@ -220,8 +213,7 @@ static ss_status env_build(const lk_fit_options *o, int index, lk_env *e, ss_fas
     double mean[3];
     ss_cubemap_mean(&raster, 0, mean);
     e->mean = mean[0];
-    ss_low_band lb;
-    ss_status st0 = o->low_band ? low_band_env(o, &raster, e, &lb, err) : SS_OK;
+    ss_status st0 = o->low_band ? low_band_env(o, &raster, e, err) : SS_OK;
     if (st0 != SS_OK) {
         ss_cubemap_free(&raster);
         return st0;
@@ -247,9 +239,9 @@ static ss_status env_build(const lk_fit_options *o, int index, lk_env *e, ss_fas
     ss_cubemap_free(&small);
     ss_cubemap_free(&raster);
     if (st == SS_OK && o->low_band) /* both chains have the linear mapping */
-        st = ss_low_band_high_pass(&e->ggx, SS_LOOKUP_GGX, SS_MAPPING_LINEAR, 0, &lb, err);
+        st = ss_low_band_high_pass(&e->ggx, SS_LOOKUP_GGX, SS_MAPPING_LINEAR, 0, &e->l2, err);
     if (st == SS_OK && o->low_band)
-        st = ss_low_band_high_pass(&e->charlie, SS_LOOKUP_CHARLIE, SS_MAPPING_LINEAR, 0, &lb, err);
+        st = ss_low_band_high_pass(&e->charlie, SS_LOOKUP_CHARLIE, SS_MAPPING_LINEAR, 0, &e->l2, err);
     return st;
 }
 

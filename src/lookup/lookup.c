@@ -2,6 +2,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "lookup/grid_sample.h"
 #include "lookup/lookup_table.h"
 #include "splitsum/lookup.h"
 
@@ -40,29 +41,29 @@ const float *ss_lookup_fitted_table4(void)
     return ss_lookup_table4_data;
 }
 
-const float *ss_lookup_fitted_table_low_band(int taps)
+const float *ss_lookup_table_of(int taps, int low_band)
 {
-    return taps == 4 ? ss_lookup_table4_lb_data : taps == 2 ? ss_lookup_table2_lb_data : ss_lookup_table_lb_data;
+    if (low_band)
+        return taps == 4 ? ss_lookup_table4_lb_data : taps == 2 ? ss_lookup_table2_lb_data : ss_lookup_table_lb_data;
+    return taps == 4 ? ss_lookup_table4_data : taps == 2 ? ss_lookup_table2_data : ss_lookup_table_data;
 }
 
-/* Bilinear, clamped fetch of an N x N block of 4-channel texels with "endpoints" axes. */
+const float *ss_lookup_fitted_table_low_band(int taps)
+{
+    return ss_lookup_table_of(taps, 1);
+}
+
+/* Bilinear, clamped fetch of an N x N block (grid_sample.h). */
 static void block_sample(const float *block, float nov, float r, float out[4])
 {
-    const int n = SS_LOOKUP_TABLE_SIZE;
-    float x = (nov < 0.0f ? 0.0f : nov > 1.0f ? 1.0f : nov) * (float)(n - 1);
-    float y = (r < 0.0f ? 0.0f : r > 1.0f ? 1.0f : r) * (float)(n - 1);
-    int i0 = (int)x, j0 = (int)y;
-    if (i0 > n - 2)
-        i0 = n - 2;
-    if (j0 > n - 2)
-        j0 = n - 2;
-    float fx = x - (float)i0, fy = y - (float)j0;
-    const float *p00 = block + ((size_t)j0 * n + i0) * 4, *p10 = p00 + 4;
-    const float *p01 = p00 + (size_t)n * 4, *p11 = p01 + 4;
-    for (int c = 0; c < 4; c++) {
-        float top = p00[c] + fx * (p10[c] - p00[c]), bot = p01[c] + fx * (p11[c] - p01[c]);
-        out[c] = top + fy * (bot - top);
-    }
+    ss_grid_sample(block, SS_LOOKUP_TABLE_SIZE, SS_LOOKUP_TABLE_SIZE, nov, r, out);
+}
+
+/* The N x N block `block` of a 3-block table. */
+static const float *block_of(const float *table, int block)
+{
+    const size_t n = SS_LOOKUP_TABLE_SIZE;
+    return table + (size_t)block * n * n * 4;
 }
 
 void ss_lookup_fitted_sample(float nov, float r, float out[4])
@@ -72,14 +73,12 @@ void ss_lookup_fitted_sample(float nov, float r, float out[4])
 
 void ss_lookup_fitted_sample2(int block, float nov, float r, float out[4])
 {
-    const size_t n = SS_LOOKUP_TABLE_SIZE;
-    block_sample(ss_lookup_table2_data + (size_t)(block < 0 ? 0 : block > 2 ? 2 : block) * n * n * 4, nov, r, out);
+    block_sample(block_of(ss_lookup_table2_data, block < 0 ? 0 : block > 2 ? 2 : block), nov, r, out);
 }
 
 void ss_lookup_fitted_sample4(int block, float nov, float r, float out[4])
 {
-    const size_t n = SS_LOOKUP_TABLE_SIZE;
-    block_sample(ss_lookup_table4_data + (size_t)(block < 0 ? 0 : block > 2 ? 2 : block) * n * n * 4, nov, r, out);
+    block_sample(block_of(ss_lookup_table4_data, block < 0 ? 0 : block > 2 ? 2 : block), nov, r, out);
 }
 
 /* normalize((1 - t) a + t b) */
@@ -114,13 +113,6 @@ int ss_lookup_eval_low_band(ss_lookup kind, ss_lookup_lobe lobe, int taps, const
 {
     return eval(kind, lobe, taps, n, v, r, tap, ss_lookup_table_lb_data, ss_lookup_table2_lb_data,
                 ss_lookup_table4_lb_data);
-}
-
-/* The N x N block `block` of a 3-block table. */
-static const float *block_of(const float *table, int block)
-{
-    const size_t n = SS_LOOKUP_TABLE_SIZE;
-    return table + (size_t)block * n * n * 4;
 }
 
 static int eval(ss_lookup kind, ss_lookup_lobe lobe, int taps, const float n[3], const float v[3], float r,

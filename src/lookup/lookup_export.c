@@ -6,13 +6,6 @@
 #include "io/formats.h"
 #include "lookup/lookup_table.h"
 
-static const float *table_of(int taps, int low_band)
-{
-    if (low_band)
-        return ss_lookup_fitted_table_low_band(taps);
-    return taps == 1 ? ss_lookup_table_data : taps == 2 ? ss_lookup_table2_data : ss_lookup_table4_data;
-}
-
 static ss_status table_image(int taps, int low_band, ss_image *out, ss_error *err)
 {
     const int n = SS_LOOKUP_TABLE_SIZE;
@@ -20,7 +13,7 @@ static ss_status table_image(int taps, int low_band, ss_image *out, ss_error *er
         return ss_error_set(err, SS_ERR_INVALID_ARG, "lookup: %d taps (1, 2 or 4)", taps);
     ss_status st = ss_image_alloc(out, n, taps == 1 ? n : 3 * n, 4, err);
     if (st == SS_OK)
-        memcpy(out->data, table_of(taps, low_band), taps == 1 ? sizeof ss_lookup_table_data : sizeof ss_lookup_table2_data);
+        memcpy(out->data, ss_lookup_table_of(taps, low_band), taps == 1 ? sizeof ss_lookup_table_data : sizeof ss_lookup_table2_data);
     return st;
 }
 
@@ -97,7 +90,7 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
             ident, ident, ident);
     for (int k = 0; k < 6; k++) {
         int t = 1 << (k % 3), lb = k >= 3;
-        const float *data = table_of(t, lb);
+        const float *data = ss_lookup_table_of(t, lb);
         int texels = (t == 1 ? 1 : 3) * n * n;
         fprintf(fp, "\nstatic const float %s%s%s[%d] = {\n", ident, lb ? "_lb" : "", t == 1 ? "" : t == 2 ? "_2tap" : "_4tap",
                 texels * 4);

@@ -15,6 +15,7 @@
 
 #include "brdf/brdf.h"
 #include "filter/lobe.h"
+#include "lookup/grid_sample.h"
 #include "splitsum/lookup.h"
 #include "splitsum/render.h"
 
@@ -201,20 +202,7 @@ static float dot3(const float a[3], const float b[3])
 /* Bilinear fetch of block `block` of the moment table at (x = acos(n.v) / (pi / 2), r). */
 static void moment_sample(const float *table, int block, float x01, float r, float out[4])
 {
-    float x = (x01 < 0.0f ? 0.0f : x01 > 1.0f ? 1.0f : x01) * (float)(MW - 1);
-    float y = (r < 0.0f ? 0.0f : r > 1.0f ? 1.0f : r) * (float)(MH - 1);
-    int i0 = (int)x, j0 = (int)y;
-    if (i0 > MW - 2)
-        i0 = MW - 2;
-    if (j0 > MH - 2)
-        j0 = MH - 2;
-    float fx = x - (float)i0, fy = y - (float)j0;
-    const float *p00 = table + (((size_t)block * MH + j0) * MW + i0) * 4, *p10 = p00 + 4;
-    const float *p01 = p00 + (size_t)MW * 4, *p11 = p01 + 4;
-    for (int c = 0; c < 4; c++) {
-        float top = p00[c] + fx * (p10[c] - p00[c]), bot = p01[c] + fx * (p11[c] - p01[c]);
-        out[c] = top + fy * (bot - top);
-    }
+    ss_grid_sample(table + (size_t)block * MH * MW * 4, MW, MH, x01, r, out);
 }
 
 void ss_lookup_low_band(const float *moments, const ss_low_band *env, ss_lookup_lobe lobe, const float n[3],

@@ -220,7 +220,7 @@ static ss_status map_build(const ss_render_set *set, const ss_render_result *res
                 }
                 p->theta = (float)atan2(len, cr);
                 double k[3];
-                rd_split_factor(set, &fgd, kind, r, nv, k);
+                rd_split_factor(set, &fgd, kind, r, nv, k, NULL);
                 for (int q = 0; q < 3; q++)
                     p->k[q] = (float)k[q];
                 p->yt = ss_luma(res->truth.data + i * 4);

@@ -51,7 +51,8 @@ void rd_fgd_init(const ss_lut_options *o, rd_fgd *fgd)
     fgd->charlie = rd_lut_channel(o, "charlie");
 }
 
-void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double r, double nv, double k[3])
+void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double r, double nv, double k[3],
+                     float schlick[3])
 {
     rd_material m;
     rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
@@ -64,19 +65,17 @@ void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double
         return;
     }
     double a, b;
-    rd_fgd_terms(s, fgd, t, &a, &b);
-    for (int c = 0; c < 3; c++)
-        k[c] = m.f0[c] * a + m.f90 * b;
-}
-
-void rd_fgd_terms(const ss_render_set *s, const rd_fgd *fgd, const float t[4], double *a, double *b)
-{
     if (s->lut_opt.layout == SS_LUT_KARIS) {
-        *a = t[fgd->a];
-        *b = t[fgd->b];
+        a = t[fgd->a];
+        b = t[fgd->b];
     } else { /* multiscatter and hdrp: R = B, G = A + B */
-        *b = t[0];
-        *a = t[1] - t[0];
+        b = t[0];
+        a = t[1] - t[0];
+    }
+    for (int c = 0; c < 3; c++) {
+        k[c] = m.f0[c] * a + m.f90 * b;
+        if (schlick)
+            schlick[c] = k[c] > 0.0 ? (float)((m.f90 - m.f0[c]) * b / k[c]) : 0.0f;
     }
 }
 
@@ -97,22 +96,8 @@ static void ld_fetch(const ss_render_set *s, const ss_lookup_tap *tap, int taps,
 /* The low-band correction (splitsum/lookup.h): the taps read the high-pass cubes, then a and the
  * true lobe's L2 term are added, and the sum is clamped at 0 as a shader would. */
 static void low_band(const render_job *j, int kind, double r, const float n[3], const float v[3],
-                     const ss_lookup_tap *tap, int taps, float ld[4])
+                     const float schlick[3], const ss_lookup_tap *tap, int taps, float ld[4])
 {
-    const ss_render_set *s = j->set;
-    float schlick[3] = {0.0f, 0.0f, 0.0f};
-    if (kind != SS_RENDER_SHEEN) {
-        rd_material m;
-        rd_material_init(&m, kind, r, s->lut_opt.charlie_visibility);
-        double nvc = n[2] < 1e-4 ? 1e-4 : n[2] > 1.0 ? 1.0 : n[2], a, b;
-        float t[4];
-        rd_lut_sample(&s->lut, &s->lut_opt, nvc, r, t);
-        rd_fgd_terms(s, &j->fgd, t, &a, &b);
-        for (int c = 0; c < 3; c++) {
-            double k = m.f0[c] * a + m.f90 * b;
-            schlick[c] = k > 0.0 ? (float)((m.f90 - m.f0[c]) * b / k) : 0.0f;
-        }
-    }
     float d[3];
     ld_fetch(&j->high_pass, tap, taps, ld);
     ss_lookup_low_band(j->moments, &j->l2, kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, n, v, (float)r,
@@ -130,7 +115,8 @@ static void shade_split(const render_job *j, ss_lookup lookup, int kind, double 
     const float nf[3] = {(float)n[0], (float)n[1], (float)n[2]}, v[3] = {0.0f, 0.0f, 1.0f};
     float ld[4];
     double k[3];
-    rd_split_factor(s, &j->fgd, kind, r, n[2], k);
+    float schlick[3] = {0.0f, 0.0f, 0.0f}; /* the low-band correction's weight of the Schlick part */
+    rd_split_factor(s, &j->fgd, kind, r, n[2], k, schlick);
     ss_lookup_tap tap[SS_LOOKUP_MAX_TAPS];
     int taps = j->opt->taps > 1 ? j->opt->taps : 1;
     int lobe = kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX;
@@ -138,7 +124,7 @@ static void shade_split(const render_job *j, ss_lookup lookup, int kind, double 
     if (kind == SS_RENDER_SHEEN && j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
         memcpy(tap[0].dir, nf, sizeof tap[0].dir);
     if (j->moments)
-        low_band(j, kind, r, nf, v, tap, nt, ld);
+        low_band(j, kind, r, nf, v, schlick, tap, nt, ld);
     else
         ld_fetch(s, tap, nt, ld);
     double rgb[3];

@@ -39,10 +39,11 @@ typedef struct rd_fgd {
 } rd_fgd;
 void rd_fgd_init(const ss_lut_options *o, rd_fgd *fgd);
 /* What multiplies LD in the split-sum shading of a metal or dielectric (f0 A + f90 B, the
- * specular part) or sheen (colour S) pixel of roughness r at n.v, per channel. */
-void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double r, double nv, double k[3]);
-/* The GGX FGD terms A and B of a table fetch t (rd_lut_sample) in the table's layout. */
-void rd_fgd_terms(const ss_render_set *s, const rd_fgd *fgd, const float t[4], double *a, double *b);
+ * specular part) or sheen (colour S) pixel of roughness r at n.v, per channel; with schlick not
+ * NULL, also the Schlick part's share (f90 - f0) B / (f0 A + f90 B) of a specular pixel (the
+ * low-band correction's weight; left as it is for sheen). */
+void rd_split_factor(const ss_render_set *s, const rd_fgd *fgd, int kind, double r, double nv, double k[3],
+                     float schlick[3]);
 /* The normal of pixel (x, y) of a sphere (+Z towards the camera); returns the sphere's roughness. */
 double rd_sphere_normal(const ss_render_result *res, int x, int y, double n[3]);
 /* The per-sphere errors of the split-sum image `split` against the truth, summed in pixel order. */
