@@ -41,6 +41,8 @@ static void bake_usage(FILE *out)
             "                      default range: its tables take ~640 MB at 128, docs/fast.md)\n"
             "  --lambert-size N    Lambert irradiance cube face size (default min(size, 32))\n"
             "  --lut-size N        DFG table size (default 128)\n"
+            "  --lut-texel T       endpoints (default: texel i holds i / (N - 1), sampled at\n"
+            "                      (0.5 + x (N - 1)) / N, exact at r = 1) | centres ((i + 0.5) / N)\n"
             "  --rotate DEG        equirect rotation about +Y\n"
             "  --threads T         worker threads (default: all CPUs)\n"
             "  --no-cache          build the fast method's tables, not read from the cache\n"
@@ -58,7 +60,7 @@ static void bake_usage(FILE *out)
 
 /* The options of a call, shared by every probe it bakes. */
 typedef struct bake_args {
-    int size, charlie_size, lambert_size, lut_size, threads, quiet, no_cache, device;
+    int size, charlie_size, lambert_size, lut_size, lut_centres, threads, quiet, no_cache, device;
     double rotate;
     unsigned targets;
 } bake_args;
@@ -503,9 +505,12 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
                 st = ss_sh_save(path, &sh, &shm, SS_SH_JSON, &err);
         }
     }
-    /* 6. DFG: multiscatter (B, A + B) + Charlie, RGBA16F, as KTX2 and EXR */
+    /* 6. DFG: multiscatter (B, A + B) + Charlie, RGBA16F, as KTX2 and EXR; texels at the end
+     * points by default, as the fitted lookup tables: with texel centres the bilinear fetch
+     * clamps r = 1 to r = 1 - 1 / (2 N), which lit rough metal 0.9 % too bright at N = 128 */
     ss_lut_options_default(&lo);
     lo.size = lut_size;
+    lo.endpoints = a->lut_centres ? 0 : 1;
     lo.layout = SS_LUT_MULTISCATTER;
     lo.channels = SS_LUT_GGX | SS_LUT_CHARLIE;
     lo.threads = threads;
@@ -625,6 +630,12 @@ int cmd_bake(int argc, char **argv)
         } else if ((r = cli_opt(argc, argv, &i, "--lut-size", &v)) != 0) {
             if (r < 0 || !cli_int("--lut-size", v, 1, 4096, &a.lut_size))
                 return CLI_USAGE;
+        } else if ((r = cli_opt(argc, argv, &i, "--lut-texel", &v)) != 0) {
+            if (r < 0 || (strcmp(v, "centres") != 0 && strcmp(v, "endpoints") != 0)) {
+                cli_error("--lut-texel: expected endpoints or centres");
+                return CLI_USAGE;
+            }
+            a.lut_centres = strcmp(v, "centres") == 0;
         } else if ((r = cli_opt(argc, argv, &i, "--threads", &v)) != 0) {
             if (r < 0 || !cli_int("--threads", v, 0, 1024, &a.threads))
                 return CLI_USAGE;

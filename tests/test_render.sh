@@ -2,7 +2,7 @@
 # splitsum render on the built-in sky at a small size, from the environment and from a bake:
 # the PNG (three panels) and the JSON exist, every error is finite, the metal mirror sphere
 # matches its ground truth closely while the rough spheres do not (the errors are measured, not
-# all zero), a white furnace gives no bias, output is identical for 1 and 2 threads, and bad
+# all zero), a white furnace gives no bias (also at r = 1, with the bake's end-point FGD table), output is identical for 1 and 2 threads, and bad
 # inputs fail with exit != 0 and leave no output file. Several lookups give one strip each over
 # one truth, the first one's spheres those of a run with it alone.
 set -u
@@ -104,6 +104,18 @@ PY
 "$SPLITSUM" render "$out/white.hdr" --env-size 8 --lut-size $lut -o "$out/w.png" --json "$out/w.json" --size $size \
     --samples $samples --lookup fitted > /dev/null 2>&1
 check "[ -s '$out/w.png' ] && python3 '$out/check.py' '$out/w.json' white"
+# the bake's FGD table at its end points is exact at r = 1 too; a 16-texel table at texel centres
+# (read at (n.v, r), as a shader does) clamps r = 1 to 31/32 and lights that sphere ~7 % bright
+for t in endpoints centres; do
+  "$SPLITSUM" bake "$out/white.hdr" -o "$out/w_$t" --lut-size 16 --lut-texel $t --quiet > /dev/null 2>&1
+  "$SPLITSUM" render "$out/w_$t" -o "$out/w_$t.png" --json "$out/w_$t.json" --size 96 --samples 64 --materials metal > /dev/null 2>&1
+  check "[ $? -eq 0 ]"
+done
+check "grep -q '\"i / (N - 1)\"' '$out/w_endpoints/manifest.json' && ! grep -q '\"i / (N - 1)\"' '$out/w_centres/manifest.json'"
+check "python3 -c 'import json,sys; m=[e[\"rel_mean\"] for e in json.load(open(sys.argv[1]))[\"spheres\"]]; sys.exit(0 if max(map(abs, m)) < 0.02 else 1)' '$out/w_endpoints.json'"
+check "python3 -c 'import json,sys; m=[e[\"rel_mean\"] for e in json.load(open(sys.argv[1]))[\"spheres\"]]; sys.exit(0 if m[-1] > 0.04 else 1)' '$out/w_centres.json'"
+"$SPLITSUM" bake "$out/white.hdr" -o "$out/w_bad" --lut-texel middle > /dev/null 2>&1
+check "[ $? -eq 2 ] && [ ! -e '$out/w_bad' ]"
 
 # from a bake folder
 "$SPLITSUM" bake -o "$out/bake" --size 16 --lut-size $lut --quiet > /dev/null 2>&1

@@ -68,8 +68,8 @@ typedef struct ss_render_set {
 /* Builds the set in memory from an environment: the source's pyramid level of face size
  * `size` (<= 0: min(source, 64)) is the ground-truth source and is prefiltered with the default
  * GGX options; Charlie at min(size, 32); SH L2 irradiance with the automatic window; a
- * multiscatter + Charlie FGD table of lut_size (<= 0: 128); a Lambert cube at min(size, 32) from
- * the level of twice its size: the same choices as `splitsum bake`. */
+ * multiscatter + Charlie FGD table of lut_size (<= 0: 128), texels at the end points; a Lambert
+ * cube at min(size, 32) from the level of twice its size: the same choices as `splitsum bake`. */
 ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lut_size, int threads,
                                          const ss_executor *ex, ss_render_set *set, ss_error *err);
 

@@ -75,6 +75,7 @@ ss_status ss_render_set_from_environment(const ss_cubemap *env, int size, int lu
         set->lut_opt.size = lut_size > 0 ? lut_size : 128;
         set->lut_opt.layout = SS_LUT_MULTISCATTER;
         set->lut_opt.channels = SS_LUT_GGX | SS_LUT_CHARLIE;
+        set->lut_opt.endpoints = 1; /* as bake's dfg: exact at r = 1 */
         set->lut_opt.threads = threads;
         set->lut_opt.executor = ex;
         st = ss_lut_compute(&set->lut_opt, &set->lut, err);
