@@ -53,6 +53,7 @@ static void bake_usage(FILE *out)
             "  --quiet             no progress output\n"
             "Writes ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h\n"
             "lookup_lb.ktx2 lookup_lb2.ktx2 lookup_lb4.ktx2 low_band.ktx2 low_band.json ggx_high.ktx2 charlie_high.ktx2\n"
+            "lambert_high.ktx2 lookup_lb_lambert.ktx2 "
             "preview_ggx.png preview_source.png manifest.json.\n");
 }
 
@@ -242,9 +243,42 @@ static ss_status write_high_pass(const char *dir, const char *name, const ss_cub
     return st;
 }
 
+/* lambert_high.ktx2 (the Lambert cube minus its L2 part) and lookup_lb_lambert.ktx2 (the fitted
+ * lookup's blend weights of it): the low-band taps' blend at high roughness. */
+static ss_status write_lambert_blend(const char *dir, const ss_cubemap *lambert, const cube_entry *ce,
+                                     const ss_low_band *lb, ss_error *err)
+{
+    char path[4096];
+    ss_cubemap hp = {0};
+    ss_status st = ss_cubemap_copy(&hp, lambert, err);
+    if (st == SS_OK)
+        st = ss_low_band_high_pass_lambert(&hp, lb, err);
+    if (st == SS_OK && !join(path, sizeof path, dir, "lambert_high.ktx2"))
+        st = ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+    if (st == SS_OK)
+        st = save_levels_cube(path, &hp, ce->levels_json, err);
+    ss_cubemap_free(&hp);
+    ss_image im = {0};
+    if (st == SS_OK)
+        st = ss_lookup_lambert_weight_image(&im, err);
+    if (st == SS_OK && !join(path, sizeof path, dir, "lookup_lb_lambert.ktx2"))
+        st = ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
+    if (st == SS_OK) {
+        char json[512];
+        snprintf(json, sizeof json,
+                 "{\"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness\", \"endpoints\": true, "
+                 "\"channels\": [\"beta_ggx_1tap\", \"beta_ggx_2tap\", \"beta_ggx_4tap\", \"beta_charlie_1tap\"], "
+                 "\"use\": \"high-pass taps of the lookup_lb tables: (1 - beta) taps + beta lambert_high(n)\"}",
+                 SS_LOOKUP_TABLE_SIZE);
+        st = save_table(path, &im, "splitsum.lookup", json, err);
+    }
+    ss_image_free(&im);
+    return st;
+}
+
 static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss_prefilter_options *po,
                                 const cube_entry *cubes, const ss_cubemap *ggx, const ss_cubemap *charlie,
-                                ss_charlie_visibility vis, int threads, ss_error *err)
+                                const ss_cubemap *lambert, ss_charlie_visibility vis, int threads, ss_error *err)
 {
     char path[4096];
     ss_image im = {0};
@@ -296,6 +330,8 @@ static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss
     st = write_high_pass(dir, "ggx_high.ktx2", ggx, SS_LOOKUP_GGX, po, &cubes[0], &lb, err);
     if (st == SS_OK)
         st = write_high_pass(dir, "charlie_high.ktx2", charlie, SS_LOOKUP_CHARLIE, po, &cubes[1], &lb, err);
+    if (st == SS_OK)
+        st = write_lambert_blend(dir, lambert, &cubes[2], &lb, err);
     return st;
 }
 
@@ -357,6 +393,10 @@ static ss_status write_manifest(const char *dir, const char *input, int src_size
                 "\"content\": \"ggx.ktx2 minus the L2 part of its convolution: the low-band correction's taps read it\"},\n");
     fprintf(fp, "    {\"file\": \"charlie_high.ktx2\", \"kind\": \"cubemap\", \"format\": \"ktx2\", \"pixel\": \"rgba16f\", "
                 "\"content\": \"charlie.ktx2 minus the L2 part of its convolution\"},\n");
+    fprintf(fp, "    {\"file\": \"lambert_high.ktx2\", \"kind\": \"cubemap\", \"format\": \"ktx2\", \"pixel\": \"rgba16f\", "
+                "\"content\": \"lambert.ktx2 minus its L2 part: the fitted low-band lookup blends it in at high roughness\"},\n");
+    fprintf(fp, "    {\"file\": \"lookup_lb_lambert.ktx2\", \"kind\": \"lookup\", \"format\": \"ktx2\", \"pixel\": \"rgba32f\", "
+                "\"content\": \"the fitted low-band lookup's Lambert blend weights (docs/shading.md)\"},\n");
     fprintf(fp, "    {\"file\": \"preview_ggx.png\", \"kind\": \"preview\", \"format\": \"png\", "
                 "\"content\": \"ggx.ktx2, all levels side by side, ACES-tonemapped sRGB\"},\n");
     fprintf(fp, "    {\"file\": \"preview_source.png\", \"kind\": \"preview\", \"format\": \"png\", "
@@ -387,7 +427,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
     ss_error_clear(&err);
     ss_status st = SS_OK;
     char path[4096];
-    ss_cubemap src = {0}, ggx = {0}, charlie = {0}, small = {0};
+    ss_cubemap src = {0}, ggx = {0}, charlie = {0}, lambert = {0}, small = {0};
     cube_entry cubes[3] = {{.file = "ggx.ktx2"}, {.file = "charlie.ktx2"}, {.file = "lambert.ktx2"}};
     ss_image lut = {0};
     ss_lut_options lo;
@@ -481,7 +521,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
             po.fast_context = &ctx[2];
             po.size = lambert_size < small.size ? lambert_size : small.size;
             po.levels = 1;
-            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[2], NULL, &err);
+            st = bake_cube(&small, &po, CLI_DEVICE_CPU, dir, &cubes[2], &lambert, &err);
             ss_cubemap_free(&small);
         }
     }
@@ -553,7 +593,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
         st = ss_lookup_write_header(path, "splitsum_lookup", &err);
     /* 6c. the low-band correction: the moment table and the source's L2 radiance */
     if (gen && st == SS_OK)
-        st = write_low_band(dir, &sh_radiance, &po, cubes, &ggx, &charlie, lo.charlie_visibility, threads, &err);
+        st = write_low_band(dir, &sh_radiance, &po, cubes, &ggx, &charlie, &lambert, lo.charlie_visibility, threads, &err);
     /* 7. previews */
     if (gen && st == SS_OK) {
         progress_phase(&pg, 6, "previews");
@@ -591,6 +631,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
     cli_signals_unblock();
     ss_cubemap_free(&ggx);
     ss_cubemap_free(&charlie);
+    ss_cubemap_free(&lambert);
     ss_cubemap_free(&src);
     if (st != SS_OK) {
         if (!quiet && pg.tty)

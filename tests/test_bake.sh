@@ -26,7 +26,7 @@ else
     echo "test_bake: neither python3 nor node to parse JSON; skipped"
     exit 77
 fi
-for f in ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h lookup_lb.ktx2 lookup_lb2.ktx2 lookup_lb4.ktx2 low_band.ktx2 low_band.json ggx_high.ktx2 charlie_high.ktx2 preview_ggx.png preview_source.png; do
+for f in ggx.ktx2 charlie.ktx2 lambert.ktx2 sh.json dfg.ktx2 dfg.exr lookup.ktx2 lookup2.ktx2 lookup4.ktx2 lookup.h lookup_lb.ktx2 lookup_lb2.ktx2 lookup_lb4.ktx2 low_band.ktx2 low_band.json ggx_high.ktx2 charlie_high.ktx2 lambert_high.ktx2 lookup_lb_lambert.ktx2 preview_ggx.png preview_source.png; do
     check "echo '$files' | grep -qx '$f'"
 done
 for f in $files; do

@@ -267,6 +267,7 @@ static void test_regenerate(int small, int low_band)
     lk_fit_options o;
     lk_fit_options_default(&o);
     o.low_band = low_band;
+    o.lambert = low_band; /* the Lambert blend weights of the low-band tables */
     const float *t1 = low_band ? ss_lookup_fitted_table_low_band(1) : ss_lookup_fitted_table();
     const float *t2 = low_band ? ss_lookup_fitted_table_low_band(2) : ss_lookup_fitted_table2();
     const float *t4 = low_band ? ss_lookup_fitted_table_low_band(4) : ss_lookup_fitted_table4();
@@ -337,6 +338,21 @@ static void test_regenerate(int small, int low_band)
         }
         CHECK_MSG(same, "%s %d-tap row %d%s does not regenerate bit for bit", lobe ? "charlie" : "ggx", taps, row,
                   low_band ? " (low band)" : "");
+    }
+    /* the Lambert blend weights of the low-band tables: a GGX 1-tap and a Charlie row (r = 0.9),
+     * refitted; the blend never does worse than the taps alone on the training set */
+    for (int q = 0; low_band && q < 2; q++) {
+        int variant = q ? 3 : 0, row = 28, same = 1;
+        float beta[SS_LOOKUP_TABLE_SIZE];
+        double e[2 * SS_LOOKUP_TABLE_SIZE];
+        lk_fit_lambert_row(&tr, variant, row, t1, t2, t4, beta, e);
+        const float *want = ss_lookup_lambert_weight_table();
+        for (int i = 0; i < n; i++) {
+            CHECK(beta[i] >= 0.0f && beta[i] <= 1.0f && e[2 * i] <= e[2 * i + 1] + 1e-12);
+            if (!small && memcmp(&want[((size_t)row * n + i) * 4 + variant], &beta[i], sizeof(float)) != 0)
+                same = 0;
+        }
+        CHECK_MSG(same, "Lambert blend weights, variant %d row %d: do not regenerate bit for bit", variant, row);
     }
     if (small)
         printf("test_lookup: the bit-for-bit refit is left out under the sanitizers (SS_SANITIZED): the fitter ran "

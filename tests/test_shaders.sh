@@ -45,12 +45,13 @@ fi
   echo '#version 450'
   echo 'layout(binding = 0) uniform sampler2D splitsumMoments;'
   echo 'layout(std140, binding = 1) uniform LowBand { vec3 splitsumL2A; vec3 splitsumL2B[3]; vec3 splitsumL2C[6]; };'
+  echo 'layout(binding = 3) uniform sampler2D splitsumLambertWeights;'
   cat "$sh/low_band.glsl"
   echo 'layout(local_size_x = 1) in;'
   echo 'layout(std430, binding = 2) buffer Out { vec4 o[]; };'
   echo 'void main() { vec3 n = vec3(0.6, 0.0, 0.8), v = vec3(0.0, 0.0, 1.0); vec3 R = reflect(-v, n);'
   echo '  vec3 d = splitsumL2A + splitsumLowBandLobe(n, v, 0.6, 0, vec3(0.1)) + splitsumLowBandLobe(n, R, 0.6, 1, vec3(0.0));'
-  echo '  o[0] = vec4(d, 1.0); }'
+  echo '  o[0] = vec4(d, splitsumLambertBeta(0.8, 0.9, 2)); }'
 } > "$out/low_band.comp"
 if ! glslangValidator -V "$out/low_band.comp" -o "$out/low_band.spv" > "$out/lb_glsl.log" 2>&1; then
   echo "FAIL: low_band.glsl does not compile"; cat "$out/lb_glsl.log"; fail=1
@@ -59,11 +60,12 @@ fi
   echo 'Texture2D SplitsumMoments : register(t0);'
   echo 'SamplerState LinearClamp : register(s0);'
   echo 'cbuffer LowBand : register(b0) { float3 SplitsumL2A; float3 SplitsumL2B[3]; float3 SplitsumL2C[6]; };'
+  echo 'Texture2D SplitsumLambertWeights : register(t1);'
   cat "$sh/low_band.hlsl"
   echo 'RWStructuredBuffer<float4> Out : register(u0);'
   echo '[numthreads(1, 1, 1)] void main() { float3 n = float3(0.6, 0.0, 0.8), v = float3(0.0, 0.0, 1.0); float3 R = reflect(-v, n);'
   echo '  float3 d = SplitsumL2A + SplitsumLowBandLobe(n, v, 0.6, 0, float3(0.1, 0.1, 0.1)) + SplitsumLowBandLobe(n, R, 0.6, 1, float3(0.0, 0.0, 0.0));'
-  echo '  Out[0] = float4(d, 1.0); }'
+  echo '  Out[0] = float4(d, SplitsumLambertBeta(0.8, 0.9, 2)); }'
 } > "$out/low_band.hlsl"
 if ! glslangValidator -D -V -S comp -e main "$out/low_band.hlsl" -o "$out/low_band_hlsl.spv" > "$out/lb_hlsl.log" 2>&1; then
   echo "FAIL: low_band.hlsl does not compile"; cat "$out/lb_hlsl.log"; fail=1

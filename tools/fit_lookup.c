@@ -4,6 +4,9 @@
  *   fit_lookup -o src/lookup/lookup_table.c [--threads T]    the committed tables
  *   fit_lookup --low-band -o src/lookup/lookup_table_lb.c    the tables fitted for the low-band correction
  *                                                            (every mode takes --low-band)
+ *   fit_lookup --lambert-weight -o src/lookup/lookup_lambert_lb.c
+ *                                                            the Lambert blend weights of the committed
+ *                                                            low-band tables (lk_fit_lambert_table)
  *   fit_lookup --cell ggx|charlie I J                        one cell, with its errors
  *   fit_lookup --row ggx|charlie TAPS J [--from J0]          one row of the 1-, 2- or 4-tap table (4: ggx;
  *                                                            it continues from the committed row J - 1, or
@@ -30,7 +33,7 @@
 #include "splitsum/lookup.h"
 
 #define USAGE                                                                                                          \
-    "usage: fit_lookup [--low-band] -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "       \
+    "usage: fit_lookup [--low-band | --lambert-weight] -o TABLE.c [--threads T] | --cell ggx|charlie I J | --row ggx|charlie TAPS J [--from J0] | "       \
     "--blend TAPS R|all | --sheen-mix\n"
 
 static double now(void)
@@ -181,12 +184,80 @@ static int write_tables(const char *path, int low_band, const float *table, cons
     return 1;
 }
 
+/* --lambert-weight: the beta table of the committed low-band tables, with its training-set errors. */
+static int lambert_weight(const lk_training *tr, const char *path)
+{
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    float *beta = calloc((size_t)n * n * 4, sizeof *beta);
+    double *err = calloc((size_t)4 * n * n * 2, sizeof *err);
+    if (!beta || !err) {
+        free(beta);
+        free(err);
+        fprintf(stderr, "fit_lookup: out of memory\n");
+        return 1;
+    }
+    lk_fit_lambert_table(tr, ss_lookup_table_of(1, 1), ss_lookup_table_of(2, 1), ss_lookup_table_of(4, 1), beta, err);
+    static const char *const name[4] = {"ggx, 1 tap", "ggx, 2 taps", "ggx, 4 taps", "charlie, 1 tap"};
+    for (int v = 0; v < 4; v++) {
+        double e = 0.0, e0 = 0.0, eh = 0.0, e0h = 0.0;
+        int count = 0, ch = 0;
+        for (int k = 0; k < n * n; k++) {
+            const double *q = &err[((size_t)v * n * n + k) * 2];
+            if (!isfinite(q[0]))
+                continue;
+            e += q[0];
+            e0 += q[1];
+            count++;
+            if (lk_grid_r(k / n) >= 0.7) {
+                eh += q[0];
+                e0h += q[1];
+                ch++;
+            }
+        }
+        fprintf(stderr, "%s: mean relative L1 error %.5f with the Lambert blend (taps alone %.5f); r >= 0.7: %.5f (%.5f)\n",
+                name[v], e / count, e0 / count, eh / ch, e0h / ch);
+    }
+    for (int j = 3; j < n; j += 4)
+        fprintf(stderr, "row %2d (r = %.3f): beta at n.v = 0.01 / 0.5 / 1: ggx1 %.2f %.2f %.2f  ggx4 %.2f %.2f %.2f  charlie %.2f %.2f %.2f\n",
+                j, lk_grid_r(j), (double)beta[((size_t)j * n) * 4], (double)beta[((size_t)j * n + n / 2) * 4],
+                (double)beta[((size_t)j * n + n - 1) * 4], (double)beta[((size_t)j * n) * 4 + 2],
+                (double)beta[((size_t)j * n + n / 2) * 4 + 2], (double)beta[((size_t)j * n + n - 1) * 4 + 2],
+                (double)beta[((size_t)j * n) * 4 + 3], (double)beta[((size_t)j * n + n / 2) * 4 + 3],
+                (double)beta[((size_t)j * n + n - 1) * 4 + 3]);
+    free(err);
+    ss_error e;
+    ss_error_clear(&e);
+    ss_atomic_file f;
+    if (ss_atomic_open(&f, path, &e) != SS_OK) {
+        fprintf(stderr, "fit_lookup: %s\n", e.message);
+        free(beta);
+        return 1;
+    }
+    fprintf(f.fp, "/* Written by tools/fit_lookup --lambert-weight (src/lookup/fit.c): do not edit. The Lambert blend\n"
+                  " * weights of the low-band tables (splitsum/lookup.h, ss_lookup_lambert_weight): channels GGX 1 tap, 2 taps,\n"
+                  " * 4 taps, Charlie 1 tap; row j at r = j / %d, column i at n.v = i / %d. */\n",
+            n - 1, n - 1);
+    fprintf(f.fp, "#include \"lookup/lookup_table.h\"\n\n");
+    write_array(f.fp, "ss_lookup_lambert_lb_data", "SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", beta, n, n);
+    free(beta);
+    if (ferror(f.fp)) {
+        ss_atomic_abort(&f);
+        fprintf(stderr, "fit_lookup: %s: write failed\n", path);
+        return 1;
+    }
+    if (ss_atomic_commit(&f, &e) != SS_OK) {
+        fprintf(stderr, "fit_lookup: %s\n", e.message);
+        return 1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     lk_fit_options o;
     lk_fit_options_default(&o);
     const char *out = NULL;
-    int cell = 0, row = 0, taps = 1, lobe = 0, ci = 0, cj = 0, mix = 0, from = -1;
+    int cell = 0, row = 0, taps = 1, lobe = 0, ci = 0, cj = 0, mix = 0, from = -1, lw = 0;
     const char *blend_r = NULL;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc)
@@ -195,6 +266,8 @@ int main(int argc, char **argv)
             o.low_band = 1;
         else if (strcmp(argv[i], "--sheen-mix") == 0)
             mix = o.lambert = 1;
+        else if (strcmp(argv[i], "--lambert-weight") == 0)
+            lw = o.low_band = o.lambert = 1;
         else if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
             o.threads = atoi(argv[++i]);
         else if (strcmp(argv[i], "--cell") == 0 && i + 3 < argc) {
@@ -233,6 +306,12 @@ int main(int argc, char **argv)
     }
     double t1 = now();
     fprintf(stderr, "training set: %d environments x %d orientations, %.2f s\n", o.envs, o.rotations, t1 - t0);
+    if (lw) {
+        int rc = out ? lambert_weight(&tr, out) : 2;
+        fprintf(stderr, "Lambert blend weights: %.1f s\n", now() - t1);
+        lk_training_free(&tr);
+        return rc;
+    }
     if (mix) {
         int rc = sheen_mix(&tr);
         fprintf(stderr, "sheen kernel experiment: %.1f s\n", now() - t1);

@@ -195,6 +195,26 @@ void ss_lookup_low_band(const float *moments, const ss_low_band *env, ss_lookup_
 ss_status ss_low_band_high_pass(ss_cubemap *ld, ss_lookup_lobe lobe, ss_mapping mapping, int hdrp_weight,
                                 const ss_low_band *env, ss_error *err);
 
+/* The same for a Lambert irradiance cube (E / pi: the normalised cosine kernel, E[c] = 2/3,
+ * E[c^2] = 1/2): what the fitted lookup blends in at high roughness (below). */
+ss_status ss_low_band_high_pass_lambert(ss_cubemap *irr, const ss_low_band *env, ss_error *err);
+
+/* The Lambert blend of the fitted lookup with the low-band correction. Near r = 1 the true lobe
+ * is close to a clipped cosine about n, while the GGX chain's levels there are 1 x 1 to 4 x 4
+ * texels: too coarse to hold what the lobe sees beyond the L2 bands. So the fitted lookup's
+ * high-pass taps are blended with the high-pass Lambert cube at n (lambert_high.ktx2, 32 x 32):
+ *     HP = (1 - beta) sum_k w_k HP_lobe(d_k) + beta HP_lambert(n),
+ * beta fitted per (n.v, r) on the training set like the tables (fit_lookup --lambert-weight,
+ * lookup_lambert_lb.c). Both kernels are normalised and their high-pass parts vanish on a
+ * constant or an L2 environment, so the furnace and the L2 exactness hold for any beta. The
+ * table: 32 x 32 RGBA, axes as the 1-tap table's (x = n.v, y = r, end points), channels beta of
+ * GGX 1 tap, GGX 2 taps, GGX 4 taps, Charlie 1 tap. ss_lookup_lambert_weight returns 0 for the
+ * other variants (Charlie 2 taps). */
+const float *ss_lookup_lambert_weight_table(void);
+float ss_lookup_lambert_weight(ss_lookup_lobe lobe, int taps, float nov, float r);
+/* The table as a 32 x 32 RGBA32F image (for bake's lookup_lb_lambert.ktx2). */
+ss_status ss_lookup_lambert_weight_image(ss_image *out, ss_error *err);
+
 const char *ss_lookup_name(ss_lookup kind);
 /* -1 when `s` names no lookup. */
 int ss_parse_lookup(const char *s);

@@ -757,6 +757,137 @@ void lk_fit_sheen_mix(const lk_training *tr, double nov, double r, lk_sheen_mix 
     free(pb.s);
 }
 
+/* The Lambert blend (splitsum/lookup.h, ss_lookup_lambert_weight): with the cell's taps fixed,
+ * sum_i w_i |u_i + beta (h_i - u_i) - y_i| over beta in [0, 1], u_i the taps' high-pass value, h_i
+ * the high-pass Lambert cube at n. As a function of beta it is sum_i w_i |b_i| |beta - x_i| (b_i =
+ * h_i - u_i, x_i = (y_i - u_i) / b_i) plus the terms with b_i = 0: convex and piecewise linear,
+ * so its minimiser is the weighted median of the x_i, clamped to [0, 1]. */
+typedef struct breakpoint {
+    double x, w;
+    int i;
+} breakpoint;
+
+static int breakpoint_cmp(const void *pa, const void *pb)
+{
+    const breakpoint *a = pa, *b = pb;
+    return a->x < b->x ? -1 : a->x > b->x ? 1 : a->i - b->i; /* ties by index: the same order on every run */
+}
+
+static double blend_error(const double *u, const sample *s, int count, double beta)
+{
+    double sum = 0.0;
+    for (int i = 0; i < count; i++)
+        sum += s[i].weight * fabs(u[i] + beta * (s[i].lambert - u[i]) - s[i].y);
+    return sum;
+}
+
+double lk_fit_lambert_weight(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, const lk_cell *cell,
+                             double *err, double *err_taps)
+{
+    problem pb;
+    *err = *err_taps = NAN;
+    if (!tr->opt.lambert || !problem_init(tr, lobe, nov, r, &pb))
+        return 0.0;
+    double p[LK_MAX_DIMS];
+    cell_params(cell, cell->taps, pb.theta, p);
+    for (int k = 0; k < 2 * cell->taps; k += 2)
+        p[k] *= pb.theta;
+    fetch_set f;
+    double *u = malloc((size_t)pb.count * sizeof *u);
+    breakpoint *b = malloc((size_t)pb.count * sizeof *b);
+    if (!u || !b || !fetch_set_init(cell->taps, p, &f)) {
+        free(u);
+        free(b);
+        free(pb.s);
+        return 0.0;
+    }
+    int nb = 0;
+    double total = 0.0;
+    for (int i = 0; i < pb.count; i++) {
+        const sample *s = &pb.s[i];
+        u[i] = fetch_value(&f, s);
+        double slope = s->lambert - u[i];
+        if (slope != 0.0) {
+            b[nb].x = (s->y - u[i]) / slope;
+            b[nb].w = s->weight * fabs(slope);
+            b[nb].i = i;
+            total += b[nb++].w;
+        }
+    }
+    qsort(b, (size_t)nb, sizeof *b, breakpoint_cmp);
+    double beta = 0.0, acc = 0.0;
+    for (int k = 0; k < nb; k++) {
+        acc += b[k].w;
+        if (acc >= 0.5 * total) {
+            beta = b[k].x;
+            break;
+        }
+    }
+    beta = clampd(beta, 0.0, 1.0);
+    *err = blend_error(u, pb.s, pb.count, beta) / pb.wsum;
+    *err_taps = blend_error(u, pb.s, pb.count, 0.0) / pb.wsum;
+    free(u);
+    free(b);
+    free(pb.s);
+    return beta;
+}
+
+void lk_fit_lambert_row(const lk_training *tr, int variant, int row, const float *table, const float *table2,
+                        const float *table4, float *beta, double *err)
+{
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    lk_cell cells[SS_LOOKUP_TABLE_SIZE];
+    ss_lookup_lobe lobe = variant == 3 ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX;
+    if (variant < 3) {
+        lk_table_row(table, table2, table4, 1 << variant, row, cells);
+    } else { /* the Charlie 1-tap cells: channels 2 and 3 of the 1-tap table */
+        for (int i = 0; i < n; i++) {
+            const float *q = table + ((size_t)row * n + i) * 4;
+            memset(&cells[i], 0, sizeof cells[i]);
+            cells[i].taps = 1;
+            cells[i].t[0] = q[2];
+            cells[i].r_lod[0] = q[3];
+            cells[i].w[0] = 1.0f;
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        double e = NAN, e0 = NAN, b = 0.0;
+        if (row >= LK_MIN_FIT_ROW) /* below, the table reads karis: a lobe about a texel wide */
+            b = lk_fit_lambert_weight(tr, lobe, lk_grid_nov(i), lk_grid_r(row), &cells[i], &e, &e0);
+        beta[i] = (float)b;
+        if (err) {
+            err[2 * i] = e;
+            err[2 * i + 1] = e0;
+        }
+    }
+}
+
+typedef struct lambert_job {
+    const lk_training *tr;
+    const float *table, *table2, *table4;
+    float *beta;
+    double *err;
+} lambert_job;
+
+static void lambert_row(void *ctx, int index)
+{
+    const lambert_job *j = ctx;
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    int variant = index / n, row = index % n;
+    float b[SS_LOOKUP_TABLE_SIZE];
+    double *err = j->err ? j->err + ((size_t)variant * n * n + (size_t)row * n) * 2 : NULL;
+    lk_fit_lambert_row(j->tr, variant, row, j->table, j->table2, j->table4, b, err);
+    for (int i = 0; i < n; i++)
+        j->beta[((size_t)row * n + i) * 4 + variant] = b[i];
+}
+
+void lk_fit_lambert_table(const lk_training *tr, const float *table, const float *table2, const float *table4, float *beta,
+                          double *err)
+{
+    lambert_job j = {tr, table, table2, table4, beta, err};
+    ss_parallel_for(tr->opt.executor, tr->opt.threads, 4 * SS_LOOKUP_TABLE_SIZE, lambert_row, &j);
+}
+
 int lk_row_continues(ss_lookup_lobe lobe, int taps, int row)
 {
     return lobe == SS_LOOKUP_GGX && taps == 4 && row > LK_MIN_FIT_ROW;

@@ -125,6 +125,26 @@ typedef struct lk_sheen_mix {
 } lk_sheen_mix;
 void lk_fit_sheen_mix(const lk_training *tr, double nov, double r, lk_sheen_mix *out);
 
+/* The Lambert blend weight beta (splitsum/lookup.h, ss_lookup_lambert_weight) of one cell of a
+ * low-band table, its taps `cell` fixed: the beta in [0, 1] that minimises the training-set error
+ * of (1 - beta) taps + beta lambert_high(n), exactly (a weighted median). *err and *err_taps get
+ * the error with the blend and with the taps alone. Needs a training set built with opt.low_band
+ * and opt.lambert. */
+double lk_fit_lambert_weight(const lk_training *tr, ss_lookup_lobe lobe, double nov, double r, const lk_cell *cell,
+                             double *err, double *err_taps);
+
+/* One row of it: variant 0, 1, 2 (GGX 1, 2, 4 taps) or 3 (Charlie 1 tap) of row `row` into
+ * beta[SS_LOOKUP_TABLE_SIZE]; err (may be NULL) gets 2 per column, as below. */
+void lk_fit_lambert_row(const lk_training *tr, int variant, int row, const float *table, const float *table2,
+                        const float *table4, float *beta, double *err);
+
+/* The whole beta table (N^2 * 4 floats: GGX 1, 2, 4 taps, Charlie 1 tap) of the low-band tables
+ * `table`, `table2`, `table4`; rows r < 3/31 (read at karis) get 0. err (may be NULL) gets 2 per
+ * cell and variant: the error with the blend, and with the taps alone (NAN in those rows). Any
+ * thread count gives the same bits. */
+void lk_fit_lambert_table(const lk_training *tr, const float *table, const float *table2, const float *table4, float *beta,
+                          double *err);
+
 /* The table grid: n.v and r of texel index i (the n.v = 0 column is fitted at a small n.v). */
 double lk_grid_nov(int i);
 double lk_grid_r(int j);

@@ -242,6 +242,8 @@ static ss_status env_build(const lk_fit_options *o, int index, lk_env *e, ss_fas
         st = ss_low_band_high_pass(&e->ggx, SS_LOOKUP_GGX, SS_MAPPING_LINEAR, 0, &e->l2, err);
     if (st == SS_OK && o->low_band)
         st = ss_low_band_high_pass(&e->charlie, SS_LOOKUP_CHARLIE, SS_MAPPING_LINEAR, 0, &e->l2, err);
+    if (st == SS_OK && o->low_band && e->lambert.data)
+        st = ss_low_band_high_pass_lambert(&e->lambert, &e->l2, err);
     return st;
 }
 

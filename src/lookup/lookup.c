@@ -59,6 +59,21 @@ static void block_sample(const float *block, float nov, float r, float out[4])
     ss_grid_sample(block, SS_LOOKUP_TABLE_SIZE, SS_LOOKUP_TABLE_SIZE, nov, r, out);
 }
 
+const float *ss_lookup_lambert_weight_table(void)
+{
+    return ss_lookup_lambert_lb_data;
+}
+
+float ss_lookup_lambert_weight(ss_lookup_lobe lobe, int taps, float nov, float r)
+{
+    int channel = lobe == SS_LOOKUP_CHARLIE ? (taps <= 1 ? 3 : -1) : taps >= 4 ? 2 : taps == 2 ? 1 : 0;
+    if (channel < 0)
+        return 0.0f;
+    float b[4];
+    block_sample(ss_lookup_lambert_lb_data, nov, r, b);
+    return b[channel];
+}
+
 /* The N x N block `block` of a 3-block table. */
 static const float *block_of(const float *table, int block)
 {

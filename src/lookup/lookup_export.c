@@ -27,6 +27,15 @@ ss_status ss_lookup_table_image_low_band(int taps, ss_image *out, ss_error *err)
     return table_image(taps, 1, out, err);
 }
 
+ss_status ss_lookup_lambert_weight_image(ss_image *out, ss_error *err)
+{
+    const int n = SS_LOOKUP_TABLE_SIZE;
+    ss_status st = ss_image_alloc(out, n, n, 4, err);
+    if (st == SS_OK)
+        memcpy(out->data, ss_lookup_lambert_lb_data, sizeof ss_lookup_lambert_lb_data);
+    return st;
+}
+
 int ss_lookup_json(int taps, char *buf, size_t n)
 {
     if (taps == 4) {
@@ -100,6 +109,15 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
         }
         fprintf(fp, "};\n");
     }
+    fprintf(fp, "\n/* %s_lb_lambert: the Lambert blend weights beta of the low-band tables, %d x %d, the axes of the\n"
+                " * 1-tap table; channels GGX 1 tap, GGX 2 taps, GGX 4 taps, Charlie 1 tap: HP = (1 - beta) taps +\n"
+                " * beta lambert_high(n). */\nstatic const float %s_lb_lambert[%d] = {\n",
+            ident, n, n, ident, n * n * 4);
+    for (int i = 0; i < n * n; i++) {
+        const float *p = ss_lookup_lambert_lb_data + (size_t)i * 4;
+        fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
+    }
+    fprintf(fp, "};\n");
     if (ferror(fp)) {
         ss_atomic_abort(&f);
         return ss_error_set(err, SS_ERR_IO, "%s: write failed", path);

@@ -13,6 +13,9 @@ extern const float ss_lookup_table_lb_data[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABL
 extern const float ss_lookup_table2_lb_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
 extern const float ss_lookup_table4_lb_data[3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
 
+/* the Lambert blend weights of the low-band tables (lookup_lambert_lb.c, fit_lookup --lambert-weight) */
+extern const float ss_lookup_lambert_lb_data[SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4];
+
 /* The 1-, 2- or 4-tap table (any other count: 1), plain or fitted for the low-band correction. */
 const float *ss_lookup_table_of(int taps, int low_band);
 

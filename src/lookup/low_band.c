@@ -240,28 +240,45 @@ void ss_lookup_low_band(const float *moments, const ss_low_band *env, ss_lookup_
     }
 }
 
+/* Level l of cm minus the L2 part of the zonal convolution of kernel moments m = (E[c], E[c^2]). */
+static void subtract_l2(ss_cubemap *cm, int l, const float m[2], const ss_low_band *env)
+{
+    float tr[3];
+    for (int c = 0; c < 3; c++)
+        tr[c] = env->cm[0][c] + env->cm[1][c] + env->cm[2][c];
+    int w = ss_level_size(cm->size, l);
+    for (int f = 0; f < 6; f++)
+        for (int y = 0; y < w; y++)
+            for (int x = 0; x < w; x++) {
+                float d[3], *p = ss_cubemap_texel(cm, l, f, x, y);
+                ss_texel_dir(f, x, y, w, d);
+                for (int c = 0; c < 3; c++) {
+                    float dcd = quad(env, c, d, d), bd = env->b[0][c] * d[0] + env->b[1][c] * d[1] + env->b[2][c] * d[2];
+                    p[c] -= env->a[c] + m[0] * bd + m[1] * dcd + 0.5f * (1.0f - m[1]) * (tr[c] - dcd);
+                }
+            }
+}
+
 ss_status ss_low_band_high_pass(ss_cubemap *ld, ss_lookup_lobe lobe, ss_mapping mapping, int hdrp_weight,
                                 const ss_low_band *env, ss_error *err)
 {
     if (!ld || !ld->data || !env)
         return ss_error_set(err, SS_ERR_INVALID_ARG, "low band: invalid cube");
-    float tr[3];
-    for (int c = 0; c < 3; c++)
-        tr[c] = env->cm[0][c] + env->cm[1][c] + env->cm[2][c];
     for (int l = 0; l < ld->levels; l++) {
         float m[2];
         ss_lookup_level_moments(lobe, hdrp_weight, ss_level_roughness(mapping, l, ld->levels), m);
-        int w = ss_level_size(ld->size, l);
-        for (int f = 0; f < 6; f++)
-            for (int y = 0; y < w; y++)
-                for (int x = 0; x < w; x++) {
-                    float d[3], *p = ss_cubemap_texel(ld, l, f, x, y);
-                    ss_texel_dir(f, x, y, w, d);
-                    for (int c = 0; c < 3; c++) {
-                        float dcd = quad(env, c, d, d), bd = env->b[0][c] * d[0] + env->b[1][c] * d[1] + env->b[2][c] * d[2];
-                        p[c] -= env->a[c] + m[0] * bd + m[1] * dcd + 0.5f * (1.0f - m[1]) * (tr[c] - dcd);
-                    }
-                }
+        subtract_l2(ld, l, m, env);
     }
+    return SS_OK;
+}
+
+ss_status ss_low_band_high_pass_lambert(ss_cubemap *irr, const ss_low_band *env, ss_error *err)
+{
+    if (!irr || !irr->data || !env)
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "low band: invalid Lambert cube");
+    /* the normalised cosine lobe: E[c] = Int c^2 / Int c = 2/3, E[c^2] = Int c^3 / Int c = 1/2 */
+    const float m[2] = {2.0f / 3.0f, 0.5f};
+    for (int l = 0; l < irr->levels; l++)
+        subtract_l2(irr, l, m, env);
     return SS_OK;
 }

@@ -37,11 +37,13 @@ typedef struct render_job {
     int row_kind[3];
     int width, height;
     rd_fgd fgd;
-    /* the low-band correction (opt->low_band): the moment table, the source's L2 radiance and
-     * the high-pass GGX and Charlie cubes */
+    /* the low-band correction (opt->low_band): the moment table, the source's L2 radiance, the
+     * high-pass GGX and Charlie cubes and the high-pass Lambert cube (the fitted lookup's blend;
+     * none when the set has no Lambert cube) */
     float *moments;
     ss_low_band l2;
     ss_render_set high_pass;
+    ss_cubemap lambert_high;
 } render_job;
 
 void rd_fgd_init(const ss_lut_options *o, rd_fgd *fgd)
@@ -93,15 +95,25 @@ static void ld_fetch(const ss_render_set *s, const ss_lookup_tap *tap, int taps,
     }
 }
 
-/* The low-band correction (splitsum/lookup.h): the taps read the high-pass cubes, then a and the
- * true lobe's L2 term are added, and the sum is clamped at 0 as a shader would. */
-static void low_band(const render_job *j, int kind, double r, const float n[3], const float v[3],
+/* The low-band correction (splitsum/lookup.h): the taps read the high-pass cubes (the fitted
+ * lookup's blended with the high-pass Lambert cube at n), then a and the true lobe's L2 term are
+ * added, and the sum is clamped at 0 as a shader would. */
+static void low_band(const render_job *j, ss_lookup lookup, int kind, double r, const float n[3], const float v[3],
                      const float schlick[3], const ss_lookup_tap *tap, int taps, float ld[4])
 {
     float d[3];
+    ss_lookup_lobe lobe = kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX;
     ld_fetch(&j->high_pass, tap, taps, ld);
-    ss_lookup_low_band(j->moments, &j->l2, kind == SS_RENDER_SHEEN ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, n, v, (float)r,
-                       schlick, d);
+    float beta = lookup == SS_LOOKUP_FITTED && j->lambert_high.data
+                     ? ss_lookup_lambert_weight(lobe, j->opt->taps, n[0] * v[0] + n[1] * v[1] + n[2] * v[2], (float)r)
+                     : 0.0f;
+    if (beta > 0.0f) {
+        float h[4];
+        ss_cubemap_sample_bilinear(&j->lambert_high, 0, n, h);
+        for (int c = 0; c < 3; c++)
+            ld[c] += beta * (h[c] - ld[c]);
+    }
+    ss_lookup_low_band(j->moments, &j->l2, lobe, n, v, (float)r, schlick, d);
     for (int c = 0; c < 3; c++) {
         float o = ld[c] + j->l2.a[c] + d[c];
         ld[c] = o > 0.0f ? o : 0.0f;
@@ -124,7 +136,7 @@ static void shade_split(const render_job *j, ss_lookup lookup, int kind, double 
     if (kind == SS_RENDER_SHEEN && j->opt->sheen_at_normal && lookup != SS_LOOKUP_FITTED)
         memcpy(tap[0].dir, nf, sizeof tap[0].dir);
     if (j->moments)
-        low_band(j, kind, r, nf, v, schlick, tap, nt, ld);
+        low_band(j, lookup, kind, r, nf, v, schlick, tap, nt, ld);
     else
         ld_fetch(s, tap, nt, ld);
     double rgb[3];
@@ -329,6 +341,10 @@ static ss_status low_band_init(const ss_render_set *set, const ss_render_options
         st = ss_cubemap_copy(&j->high_pass.ggx, &set->ggx, err);
     if (st == SS_OK)
         st = ss_low_band_high_pass(&j->high_pass.ggx, SS_LOOKUP_GGX, set->ggx_mapping, 0, &j->l2, err);
+    if (st == SS_OK && set->lambert.data)
+        st = ss_cubemap_copy(&j->lambert_high, &set->lambert, err);
+    if (st == SS_OK && set->lambert.data)
+        st = ss_low_band_high_pass_lambert(&j->lambert_high, &j->l2, err);
     if (st == SS_OK && set->charlie.data)
         st = ss_cubemap_copy(&j->high_pass.charlie, &set->charlie, err);
     if (st == SS_OK && set->charlie.data)
@@ -342,6 +358,7 @@ static void low_band_free(render_job *j)
     j->moments = NULL;
     ss_cubemap_free(&j->high_pass.ggx);
     ss_cubemap_free(&j->high_pass.charlie);
+    ss_cubemap_free(&j->lambert_high);
 }
 
 ss_status ss_render(const ss_render_set *set, const ss_render_options *opt, ss_render_result *res, ss_error *err)

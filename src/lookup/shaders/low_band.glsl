@@ -8,6 +8,12 @@
 // low_band.json's "a" as splitsumL2A (RGB), "b" as splitsumL2B[3] (x, y, z; each RGB) and "c" as
 // splitsumL2C[6] (xx, yy, zz, xy, yz, xz; each RGB).
 // Cost: 2-3 extra 2D fetches per pixel, an acos and about 60 ALU; the taps cost what they did.
+//
+// With the fitted tables (lookup_lb*.ktx2) also bind lookup_lb_lambert.ktx2 (32 x 32, RGBA32F)
+// as splitsumLambertWeights and lambert_high.ktx2 as a cube: blend the taps' weighted sum with
+// the high-pass Lambert cube at n, mix(taps, lambert_high(n), splitsumLambertBeta(...)), before
+// adding splitsumL2A and splitsumLowBandLobe() (one more 2D and one cube fetch where beta > 0;
+// beta is 0 below r ~ 0.7).
 const float SPLITSUM_PI = 3.14159265358979;
 
 vec3 splitsumL2Linear(vec3 d)
@@ -52,4 +58,12 @@ vec3 splitsumLowBandLobe(vec3 n, vec3 v, float roughness, int lobe, vec3 schlick
     m = splitsumMoment(x, roughness, 1);
     vec3 part = m.x * bn + m.y * bt + m.z * nCn + m.w * tCt + (1.0 - m.z - m.w) * (trC - nCn - tCt) + 2.0 * snt.y * nCt;
     return mix(term, part, schlick);
+}
+
+// The fitted lookup's Lambert blend weight: channel 0, 1, 2 for the GGX 1-, 2- and 4-tap tables,
+// 3 for the Charlie 1-tap table (the 2-tap sheen has none: use 0).
+float splitsumLambertBeta(float NdotV, float roughness, int channel)
+{
+    vec2 uv = (0.5 + clamp(vec2(NdotV, roughness), 0.0, 1.0) * 31.0) / 32.0;
+    return textureLod(splitsumLambertWeights, uv, 0.0)[channel];
 }

@@ -1,6 +1,7 @@
 // splitsum's low-band correction in HLSL: the same functions as low_band.glsl (read its comment);
 // bind low_band.ktx2 as SplitsumMoments with a bilinear clamp sampler LinearClamp, and the
-// constants SplitsumL2A, SplitsumL2B[3], SplitsumL2C[6].
+// constants SplitsumL2A, SplitsumL2B[3], SplitsumL2C[6]; with the fitted tables also
+// lookup_lb_lambert.ktx2 as SplitsumLambertWeights.
 static const float SPLITSUM_PI = 3.14159265358979;
 
 float3 SplitsumL2Linear(float3 d)
@@ -40,4 +41,10 @@ float3 SplitsumLowBandLobe(float3 n, float3 v, float roughness, int lobe, float3
     m = SplitsumMoment(x, roughness, 1);
     float3 part = m.x * bn + m.y * bt + m.z * nCn + m.w * tCt + (1.0 - m.z - m.w) * (trC - nCn - tCt) + 2.0 * snt.y * nCt;
     return lerp(term, part, schlick);
+}
+
+float SplitsumLambertBeta(float NdotV, float roughness, int channel)
+{
+    float2 uv = (0.5 + saturate(float2(NdotV, roughness)) * 31.0) / 32.0;
+    return SplitsumLambertWeights.SampleLevel(LinearClamp, uv, 0.0)[channel];
 }
