@@ -148,6 +148,32 @@ static void write_array(FILE *fp, const char *name, const char *size, const floa
 }
 
 /* Through the library's atomic writer: a failed run never leaves half a table behind. */
+static int out_open(const char *path, ss_atomic_file *f)
+{
+    ss_error err;
+    ss_error_clear(&err);
+    if (ss_atomic_open(f, path, &err) == SS_OK)
+        return 1;
+    fprintf(stderr, "fit_lookup: %s\n", err.message);
+    return 0;
+}
+
+static int out_commit(const char *path, ss_atomic_file *f)
+{
+    ss_error err;
+    ss_error_clear(&err);
+    if (ferror(f->fp)) {
+        ss_atomic_abort(f);
+        fprintf(stderr, "fit_lookup: %s: write failed\n", path);
+        return 0;
+    }
+    if (ss_atomic_commit(f, &err) != SS_OK) {
+        fprintf(stderr, "fit_lookup: %s\n", err.message);
+        return 0;
+    }
+    return 1;
+}
+
 static int write_tables(const char *path, int low_band, const float *table, const float *table2, const float *table4)
 {
     const char *sfx = low_band ? "_lb" : "";
@@ -155,13 +181,9 @@ static int write_tables(const char *path, int low_band, const float *table, cons
     snprintf(name[0], sizeof name[0], "ss_lookup_table%s_data", sfx);
     snprintf(name[1], sizeof name[1], "ss_lookup_table2%s_data", sfx);
     snprintf(name[2], sizeof name[2], "ss_lookup_table4%s_data", sfx);
-    ss_error err;
-    ss_error_clear(&err);
     ss_atomic_file f;
-    if (ss_atomic_open(&f, path, &err) != SS_OK) {
-        fprintf(stderr, "fit_lookup: %s\n", err.message);
+    if (!out_open(path, &f))
         return 0;
-    }
     const int n = SS_LOOKUP_TABLE_SIZE;
     fprintf(f.fp, "/* Written by tools/fit_lookup%s (src/lookup/fit.c): do not edit. The fitted lookup's tables%s,\n"
                   " * layouts in splitsum/lookup.h; row j at r = (j mod %d) / %d, column i at n.v = i / %d. */\n",
@@ -172,16 +194,7 @@ static int write_tables(const char *path, int low_band, const float *table, cons
     write_array(f.fp, name[1], "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table2, 3 * n, n);
     fprintf(f.fp, "\n");
     write_array(f.fp, name[2], "3 * SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", table4, 3 * n, n);
-    if (ferror(f.fp)) {
-        ss_atomic_abort(&f);
-        fprintf(stderr, "fit_lookup: %s: write failed\n", path);
-        return 0;
-    }
-    if (ss_atomic_commit(&f, &err) != SS_OK) {
-        fprintf(stderr, "fit_lookup: %s\n", err.message);
-        return 0;
-    }
-    return 1;
+    return out_commit(path, &f);
 }
 
 /* --lambert-weight: the beta table of the committed low-band tables, with its training-set errors. */
@@ -225,11 +238,8 @@ static int lambert_weight(const lk_training *tr, const char *path)
                 (double)beta[((size_t)j * n) * 4 + 3], (double)beta[((size_t)j * n + n / 2) * 4 + 3],
                 (double)beta[((size_t)j * n + n - 1) * 4 + 3]);
     free(err);
-    ss_error e;
-    ss_error_clear(&e);
     ss_atomic_file f;
-    if (ss_atomic_open(&f, path, &e) != SS_OK) {
-        fprintf(stderr, "fit_lookup: %s\n", e.message);
+    if (!out_open(path, &f)) {
         free(beta);
         return 1;
     }
@@ -240,16 +250,7 @@ static int lambert_weight(const lk_training *tr, const char *path)
     fprintf(f.fp, "#include \"lookup/lookup_table.h\"\n\n");
     write_array(f.fp, "ss_lookup_lambert_lb_data", "SS_LOOKUP_TABLE_SIZE * SS_LOOKUP_TABLE_SIZE * 4", beta, n, n);
     free(beta);
-    if (ferror(f.fp)) {
-        ss_atomic_abort(&f);
-        fprintf(stderr, "fit_lookup: %s: write failed\n", path);
-        return 1;
-    }
-    if (ss_atomic_commit(&f, &e) != SS_OK) {
-        fprintf(stderr, "fit_lookup: %s\n", e.message);
-        return 1;
-    }
-    return 0;
+    return out_commit(path, &f) ? 0 : 1;
 }
 
 int main(int argc, char **argv)
