@@ -23,7 +23,7 @@ int main(void)
 #include "core/rng.h"
 #include "gpu/vk.h"
 
-enum { MW = SS_LOOKUP_MOMENT_COLS, MH = 4 * SS_LOOKUP_MOMENT_ROWS, CASES = 256 };
+enum { MW = SS_LOOKUP_MOMENT_COLS, MH = 4 * SS_LOOKUP_MOMENT_ROWS, LW = SS_LOOKUP_TABLE_SIZE, CASES = 256 };
 
 /* The wrapper: the table in a buffer, the uniforms as globals set from a buffer, one case per
  * invocation. */
@@ -46,21 +46,24 @@ static int write_shader(const char *path)
                 "layout(std430, binding = 2) readonly buffer C { vec4 cases[]; };\n"
                 "layout(std430, binding = 3) writeonly buffer O { vec4 o[]; };\n"
                 "vec3 splitsumL2A; vec3 splitsumL2B[3]; vec3 splitsumL2C[6];\n"
-                "const int splitsumMoments = 0;\n"
-                "vec4 fetchMoments(vec2 uv) {\n"
-                "  float x = clamp(uv.x * %d.0 - 0.5, 0.0, %d.0), y = clamp(uv.y * %d.0 - 0.5, 0.0, %d.0);\n"
-                "  int i0 = int(x), j0 = int(y), i1 = min(i0 + 1, %d), j1 = min(j0 + 1, %d);\n"
+                "const int splitsumMoments = 0, splitsumLambertWeights = 1;\n"
+                "vec4 fetchTexture(int tex, vec2 uv) {\n" /* bilinear, clamp to edge: the moment table, then the blend weights */
+                "  int w = tex == 0 ? %d : %d, h = tex == 0 ? %d : %d, base = tex == 0 ? 0 : %d;\n"
+                "  float x = clamp(uv.x * float(w) - 0.5, 0.0, float(w - 1)), y = clamp(uv.y * float(h) - 0.5, 0.0, float(h - 1));\n"
+                "  int i0 = int(x), j0 = int(y), i1 = min(i0 + 1, w - 1), j1 = min(j0 + 1, h - 1);\n"
                 "  float fx = x - float(i0), fy = y - float(j0);\n"
-                "  vec4 a = mix(mom[j0 * %d + i0], mom[j0 * %d + i1], fx), b = mix(mom[j1 * %d + i0], mom[j1 * %d + i1], fx);\n"
+                "  vec4 a = mix(mom[base + j0 * w + i0], mom[base + j0 * w + i1], fx);\n"
+                "  vec4 b = mix(mom[base + j1 * w + i0], mom[base + j1 * w + i1], fx);\n"
                 "  return mix(a, b, fy);\n}\n"
-                "#define textureLod(s, uv, l) fetchMoments(uv)\n",
-            MW, MW - 1, MH, MH - 1, MW - 1, MH - 1, MW, MW, MW, MW);
+                "#define textureLod(s, uv, l) fetchTexture(s, uv)\n",
+            MW, LW, MH, LW, MW * MH);
     fwrite(glsl, 1, n, fp);
     fprintf(fp, "\nvoid main() {\n  uint k = gl_GlobalInvocationID.x;\n  splitsumL2A = par[0].xyz;\n"
                 "  for (int i = 0; i < 3; i++) splitsumL2B[i] = par[1 + i].xyz;\n"
                 "  for (int i = 0; i < 6; i++) splitsumL2C[i] = par[4 + i].xyz;\n"
                 "  vec4 a = cases[3 * k], b = cases[3 * k + 1], c = cases[3 * k + 2];\n"
-                "  o[k] = vec4(splitsumLowBandLobe(a.xyz, b.xyz, a.w, int(b.w), c.xyz), 0.0);\n}\n");
+                "  o[k] = vec4(splitsumLowBandLobe(a.xyz, b.xyz, a.w, int(b.w), c.xyz),\n"
+                "              splitsumLambertBeta(clamp(dot(a.xyz, b.xyz), 0.0, 1.0), a.w, int(k %% 4u)));\n}\n");
     free(glsl);
     return fclose(fp) == 0;
 }
@@ -199,10 +202,12 @@ int main(void)
     unsigned char *code = test_read_file(spv, &nspv);
     CHECK(code && nspv > 0 && nspv % 4 == 0);
 
-    float *mom = malloc((size_t)MW * MH * 4 * sizeof *mom);
+    /* the moment table, then the Lambert blend weights, in one buffer */
+    float *mom = malloc(((size_t)MW * MH + (size_t)LW * LW) * 4 * sizeof *mom);
     ss_error err;
     ss_error_clear(&err);
     CHECK(ss_lookup_moments_compute(SS_CHARLIE_V_ASHIKHMIN, 2, NULL, mom, &err) == SS_OK);
+    memcpy(mom + (size_t)MW * MH * 4, ss_lookup_lambert_weight_table(), (size_t)LW * LW * 4 * sizeof *mom);
     ss_rng g;
     ss_rng_seed(&g, 7, 1, 2);
     ss_sh sh = {.bands = 3};
@@ -235,7 +240,7 @@ int main(void)
             a[8 + c] = (float)ss_rng_uniform(&g);
     }
     const float *bufs[3] = {mom, par, cases};
-    const size_t sizes[3] = {(size_t)MW * MH * 4 * sizeof(float), sizeof par, sizeof cases};
+    const size_t sizes[3] = {((size_t)MW * MH + (size_t)LW * LW) * 4 * sizeof(float), sizeof par, sizeof cases};
     int ran = code ? run_gpu((const uint32_t *)(const void *)code, nspv, bufs, sizes, out) : -1;
     if (ran == 1) {
         /* The term is a sum of products of the lobe's moments with b and C, which cancel to small
@@ -262,7 +267,24 @@ int main(void)
                           out[4 * k + c], want[c]);
             }
         }
-        printf("test_shader_low_band: %d cases, worst difference %.2e of the L2 bands' size\n", CASES, worst);
+        /* and splitsumLambertBeta against ss_lookup_lambert_weight, channel k mod 4 */
+        double worst_beta = 0.0;
+        int blended = 0;
+        for (int k = 0; k < CASES; k++) {
+            const float *a = cases + 12 * k;
+            float nv = a[0] * a[4] + a[1] * a[5] + a[2] * a[6];
+            int ch = k % 4;
+            float want = ss_lookup_lambert_weight(ch == 3 ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, 1 << (ch % 3), nv, a[3]);
+            double d = fabs(out[4 * k + 3] - want);
+            worst_beta = fmax(worst_beta, d);
+            blended += want > 0.0f;
+            CHECK_MSG(d < 1e-4, "case %d: beta channel %d at n.v %.3f, r %.3f: shader %.7g, library %.7g", k, ch, nv, a[3],
+                      out[4 * k + 3], want);
+        }
+        CHECK(blended > CASES / 8); /* the weights are read where they are not 0 */
+        printf("test_shader_low_band: %d cases, worst difference %.2e of the L2 bands' size; the blend weight within %.2e "
+               "(%d cases with beta > 0)\n",
+               CASES, worst, worst_beta, blended);
     }
     free(code);
     free(mom);

@@ -53,7 +53,8 @@ typedef struct sample {
     float n[3], tr[3]; /* world normal and the unit tangent towards R */
     const ss_cubemap *ld;
     /* for the sheen kernel experiment (lk_fit_sheen_mix): the Lambert cube at n (E / pi, 1 for
-     * a constant environment) and the GGX chain */
+     * a constant environment; with low_band its high-pass copy, what lk_fit_lambert_weight
+     * blends in) and the GGX chain */
     float lambert;
     const ss_cubemap *ggx;
 } sample;

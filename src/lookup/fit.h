@@ -35,7 +35,7 @@ typedef struct lk_env {
     ss_cubemap ggx, charlie, lambert; /* lambert: only with lk_fit_options.lambert, face charlie_size */
     /* with lk_fit_options.low_band: the rasterised cube's L2 radiance (ss_low_band_from_sh; the
      * environment is monochrome, the fit reads channel 0); ggx and charlie are then its high-pass
-     * chains (ss_low_band_high_pass) */
+     * chains (ss_low_band_high_pass), lambert its high-pass Lambert cube */
     ss_low_band l2;
 } lk_env;
 
@@ -45,7 +45,8 @@ typedef struct lk_fit_options {
     int ggx_size;      /* face width of the GGX LD chains (default 256, the size the docs' tables bake) */
     int charlie_size;  /* face width of the Charlie LD chains (default 32, as bake makes them) */
     int points;        /* quadrature points per strategy along a side: points^2 (default 24) */
-    int lambert;       /* also build each environment's Lambert cube (lk_fit_sheen_mix; default 0) */
+    int lambert;       /* also build each environment's Lambert cube (lk_fit_sheen_mix, and with
+                          low_band the Lambert blend, lk_fit_lambert_weight; default 0) */
     int low_band;      /* 1: fit for the low-band correction (splitsum/lookup.h): the taps read the
                           high-pass chains and are judged with a and the true lobe's L2 term
                           added, the tables of lookup_table_lb.c */
