@@ -176,11 +176,15 @@ def prefilter(cube, lobe="ggx", size=0, levels=0, mapping="linear", roughness=No
                                _Progress(progress), reference)
 
 
-def lut(size=128, layout="multiscatter", channels="ggx", threads=0):
-    """The FGD table (lut.h) as (size, size, C) float32: row j = roughness, column i = n.v."""
+def lut(size=128, layout="multiscatter", channels="ggx", threads=0, texel="centres"):
+    """The FGD table (lut.h) as (size, size, C) float32: row j = roughness, column i = n.v, at
+    texel centres ((i + 0.5) / N) or with texel="endpoints" at i / (N - 1) (as bake writes it)."""
+    if texel not in ("centres", "endpoints"):
+        raise ValueError(f"unknown texel placement '{texel}' (centres or endpoints)")
     opt, err, img = N.LutOptions(), N.Error(), N.Image()
     _l().ss_lut_options_default(ctypes.byref(opt))
     opt.size, opt.threads = int(size), int(threads)
+    opt.endpoints = 1 if texel == "endpoints" else 0
     opt.layout = _parse("ss_parse_lut_layout", layout, "lut layout")
     opt.channels = _l().ss_parse_lut_channels(channels.encode())
     if opt.channels == 0:
@@ -217,7 +221,8 @@ def sh(cube, bands=3, irradiance=True, window="auto", cutoff=0.0, threads=0):
 
 def bake(source, size=0, charlie_size=0, lambert_size=0, lut_size=128, threads=0, progress=None):
     """What `splitsum bake` computes, in memory: {"ggx", "charlie", "lambert": level lists,
-    "sh": (9, 3) irradiance, "dfg": (lut_size, lut_size, 3) multiscatter B, A+B + Charlie,
+    "sh": (9, 3) irradiance, "dfg": (lut_size, lut_size, 3) multiscatter B, A+B + Charlie with
+    its texels at the end points,
     "roughness": {"ggx": [...], "charlie": [...]}}. source: an array or a path for load()."""
     cube = load(source) if isinstance(source, str) else source
     with _Cube(cube) as src:
@@ -245,7 +250,7 @@ def bake(source, size=0, charlie_size=0, lambert_size=0, lut_size=128, threads=0
         res["sh"] = _sh_of(src, 3, True, "auto", 0.0, threads)
         if progress:
             progress(4 / phases)
-        res["dfg"] = lut(lut_size, "multiscatter", "ggx,charlie", threads)
+        res["dfg"] = lut(lut_size, "multiscatter", "ggx,charlie", threads, "endpoints")
         if progress:
             progress(1.0)
     res["roughness"] = {k: level_roughness(len(res[k])) for k in ("ggx", "charlie")}

@@ -69,6 +69,15 @@ def test_lut_matches_cli(cli, tmp_path):
     p = splitsum.lut(16, channels="ggx,charlie")
     assert p.shape == (16, 16, 3)
     assert np.array_equal(c, p.reshape(-1))
+    # bake's table: texels at the end points, as `lut --texel endpoints`
+    out = tmp_path / "dfg_e.h"
+    run(cli, "lut", "-o", out, "--size", "16", "--channels", "ggx,charlie", "--pixel", "rgba32f", "--texel", "endpoints")
+    body = out.read_text().split("] = {", 1)[1]
+    c = np.array([float(x) for x in re.findall(r"(-?[0-9.]+e[-+][0-9]+)f", body)], dtype=np.float32)
+    e = splitsum.lut(16, channels="ggx,charlie", texel="endpoints")
+    assert np.array_equal(c, e.reshape(-1)) and not np.array_equal(e, p)
+    with pytest.raises(ValueError):
+        splitsum.lut(16, texel="middle")
 
 
 def test_sh_matches_cli(cli, tmp_path, sky):
