@@ -106,14 +106,19 @@ PY
 check "[ -s '$out/w.png' ] && python3 '$out/check.py' '$out/w.json' white"
 # the bake's FGD table at its end points is exact at r = 1 too; a 16-texel table at texel centres
 # (read at (n.v, r), as a shader does) clamps r = 1 to 31/32 and lights that sphere ~7 % bright
-for t in endpoints centres; do
+texels="endpoints centres"
+[ -n "${SS_VALGRIND:-}" ] && texels=endpoints # one bake is enough for memcheck
+for t in $texels; do
   "$SPLITSUM" bake "$out/white.hdr" -o "$out/w_$t" --lut-size 16 --lut-texel $t --quiet > /dev/null 2>&1
   "$SPLITSUM" render "$out/w_$t" -o "$out/w_$t.png" --json "$out/w_$t.json" --size 96 --samples 64 --materials metal > /dev/null 2>&1
   check "[ $? -eq 0 ]"
 done
-check "grep -q '\"i / (N - 1)\"' '$out/w_endpoints/manifest.json' && ! grep -q '\"i / (N - 1)\"' '$out/w_centres/manifest.json'"
+check "grep -q '\"i / (N - 1)\"' '$out/w_endpoints/manifest.json'"
 check "python3 -c 'import json,sys; m=[e[\"rel_mean\"] for e in json.load(open(sys.argv[1]))[\"spheres\"]]; sys.exit(0 if max(map(abs, m)) < 0.02 else 1)' '$out/w_endpoints.json'"
-check "python3 -c 'import json,sys; m=[e[\"rel_mean\"] for e in json.load(open(sys.argv[1]))[\"spheres\"]]; sys.exit(0 if m[-1] > 0.04 else 1)' '$out/w_centres.json'"
+if [ -z "${SS_VALGRIND:-}" ]; then
+  check "! grep -q '\"i / (N - 1)\"' '$out/w_centres/manifest.json'"
+  check "python3 -c 'import json,sys; m=[e[\"rel_mean\"] for e in json.load(open(sys.argv[1]))[\"spheres\"]]; sys.exit(0 if m[-1] > 0.04 else 1)' '$out/w_centres.json'"
+fi
 "$SPLITSUM" bake "$out/white.hdr" -o "$out/w_bad" --lut-texel middle > /dev/null 2>&1
 check "[ $? -eq 2 ] && [ ! -e '$out/w_bad' ]"
 
