@@ -230,7 +230,7 @@ def bake(source, size=0, charlie_size=0, lambert_size=0, lut_size=128, threads=0
         size = size or min(n, 256)
         if size > n:
             raise ValueError(f"size {size} is larger than the source face size {n}")
-        charlie_size = charlie_size or min(size, 32)
+        charlie_size = charlie_size or min(size, 128)  # as cmd_bake.c: on the fast method
         lambert_size = lambert_size or min(size, 32)
         res = {}
         phases = 5.0
