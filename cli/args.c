@@ -62,6 +62,16 @@ int cli_int(const char *opt, const char *text, long lo, long hi, int *out)
     return 1;
 }
 
+int cli_texel(const char *opt, const char *text, int *endpoints)
+{
+    if (strcmp(text, "centres") != 0 && strcmp(text, "endpoints") != 0) {
+        cli_error("%s: expected centres or endpoints", opt);
+        return 0;
+    }
+    *endpoints = strcmp(text, "endpoints") == 0;
+    return 1;
+}
+
 int cli_float(const char *opt, const char *text, double lo, double hi, double *out)
 {
     char *end;

@@ -29,6 +29,10 @@ int cli_flag(char **argv, int i, const char *name);
 int cli_int(const char *opt, const char *text, long lo, long hi, int *out);
 int cli_float(const char *opt, const char *text, double lo, double hi, double *out);
 
+/* An FGD table's texel placement (lut --texel, bake --lut-texel): "centres" -> 0, "endpoints"
+ * -> 1 into *endpoints; prints an error naming the option otherwise. */
+int cli_texel(const char *opt, const char *text, int *endpoints);
+
 /* The last branch of a command's option loop for commands with one input: the first argument
  * that is not an option becomes *in; an unknown option (after printing usage) or a second input
  * is an error. Returns 1 to go on, 0 after printing the error. */

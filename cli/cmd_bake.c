@@ -61,7 +61,7 @@ static void bake_usage(FILE *out)
 
 /* The options of a call, shared by every probe it bakes. */
 typedef struct bake_args {
-    int size, charlie_size, lambert_size, lut_size, lut_centres, threads, quiet, no_cache, device;
+    int size, charlie_size, lambert_size, lut_size, lut_endpoints, threads, quiet, no_cache, device;
     double rotate;
     unsigned targets;
 } bake_args;
@@ -224,17 +224,19 @@ static ss_status save_table(const char *path, const ss_image *im, const char *ke
     return ss_save_image(path, im, &so, err);
 }
 
-/* low_band.ktx2 (the moment table), low_band.json (the L2 radiance as the shader's quadratic
- * form and its raw SH) and the high-pass cubes ggx_high.ktx2 and charlie_high.ktx2. */
-/* One high-pass cube (ss_low_band_high_pass) of a baked LD cube, as DIR/NAME with the same levels. */
-static ss_status write_high_pass(const char *dir, const char *name, const ss_cubemap *ld, ss_lookup_lobe lobe,
+/* One high-pass cube of a baked cube, as DIR/NAME with the same levels: cube 0 (GGX) and 1
+ * (Charlie) through ss_low_band_high_pass, cube 2 (Lambert) through ss_low_band_high_pass_lambert;
+ * ce is its cube_entry. */
+static ss_status write_high_pass(const char *dir, const char *name, const ss_cubemap *cm, int cube,
                                  const ss_prefilter_options *po, const cube_entry *ce, const ss_low_band *lb, ss_error *err)
 {
     char path[4096];
     ss_cubemap hp = {0};
-    ss_status st = ss_cubemap_copy(&hp, ld, err);
+    ss_status st = ss_cubemap_copy(&hp, cm, err);
     if (st == SS_OK)
-        st = ss_low_band_high_pass(&hp, lobe, po->mapping, po->weight == SS_WEIGHT_HDRP, lb, err);
+        st = cube == 2 ? ss_low_band_high_pass_lambert(&hp, lb, err)
+                       : ss_low_band_high_pass(&hp, cube ? SS_LOOKUP_CHARLIE : SS_LOOKUP_GGX, po->mapping,
+                                               po->weight == SS_WEIGHT_HDRP, lb, err);
     if (st == SS_OK && !join(path, sizeof path, dir, name))
         st = ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
     if (st == SS_OK)
@@ -243,39 +245,28 @@ static ss_status write_high_pass(const char *dir, const char *name, const ss_cub
     return st;
 }
 
-/* lambert_high.ktx2 (the Lambert cube minus its L2 part) and lookup_lb_lambert.ktx2 (the fitted
- * lookup's blend weights of it): the low-band taps' blend at high roughness. */
-static ss_status write_lambert_blend(const char *dir, const ss_cubemap *lambert, const cube_entry *ce,
-                                     const ss_low_band *lb, ss_error *err)
+/* lookup_lb_lambert.ktx2: the fitted low-band lookup's blend weights of lambert_high.ktx2. */
+static ss_status write_lambert_weights(const char *dir, ss_error *err)
 {
-    char path[4096];
-    ss_cubemap hp = {0};
-    ss_status st = ss_cubemap_copy(&hp, lambert, err);
-    if (st == SS_OK)
-        st = ss_low_band_high_pass_lambert(&hp, lb, err);
-    if (st == SS_OK && !join(path, sizeof path, dir, "lambert_high.ktx2"))
-        st = ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
-    if (st == SS_OK)
-        st = save_levels_cube(path, &hp, ce->levels_json, err);
-    ss_cubemap_free(&hp);
+    char path[4096], json[512];
+    if (!join(path, sizeof path, dir, "lookup_lb_lambert.ktx2"))
+        return ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
     ss_image im = {0};
+    ss_status st = ss_lookup_lambert_weight_image(&im, err);
+    snprintf(json, sizeof json,
+             "{\"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness\", \"endpoints\": true, "
+             "\"channels\": [\"beta_ggx_1tap\", \"beta_ggx_2tap\", \"beta_ggx_4tap\", \"beta_charlie_1tap\"], "
+             "\"use\": \"high-pass taps of the lookup_lb tables: (1 - beta) taps + beta lambert_high(n)\"}",
+             SS_LOOKUP_TABLE_SIZE);
     if (st == SS_OK)
-        st = ss_lookup_lambert_weight_image(&im, err);
-    if (st == SS_OK && !join(path, sizeof path, dir, "lookup_lb_lambert.ktx2"))
-        st = ss_error_set(err, SS_ERR_INVALID_ARG, "%s: output path too long", dir);
-    if (st == SS_OK) {
-        char json[512];
-        snprintf(json, sizeof json,
-                 "{\"size\": %d, \"x\": \"n.v\", \"y\": \"perceptual roughness\", \"endpoints\": true, "
-                 "\"channels\": [\"beta_ggx_1tap\", \"beta_ggx_2tap\", \"beta_ggx_4tap\", \"beta_charlie_1tap\"], "
-                 "\"use\": \"high-pass taps of the lookup_lb tables: (1 - beta) taps + beta lambert_high(n)\"}",
-                 SS_LOOKUP_TABLE_SIZE);
         st = save_table(path, &im, "splitsum.lookup", json, err);
-    }
     ss_image_free(&im);
     return st;
 }
 
+/* low_band.ktx2 (the moment table), low_band.json (the L2 radiance as the shader's quadratic
+ * form and its raw SH), the high-pass cubes ggx_high.ktx2, charlie_high.ktx2 and
+ * lambert_high.ktx2, and lookup_lb_lambert.ktx2. */
 static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss_prefilter_options *po,
                                 const cube_entry *cubes, const ss_cubemap *ggx, const ss_cubemap *charlie,
                                 const ss_cubemap *lambert, ss_charlie_visibility vis, int threads, ss_error *err)
@@ -327,11 +318,13 @@ static ss_status write_low_band(const char *dir, const ss_sh *radiance, const ss
         remove(tmp);
         return ss_error_set(err, SS_ERR_IO, "%s: write failed", path);
     }
-    st = write_high_pass(dir, "ggx_high.ktx2", ggx, SS_LOOKUP_GGX, po, &cubes[0], &lb, err);
+    st = write_high_pass(dir, "ggx_high.ktx2", ggx, 0, po, &cubes[0], &lb, err);
     if (st == SS_OK)
-        st = write_high_pass(dir, "charlie_high.ktx2", charlie, SS_LOOKUP_CHARLIE, po, &cubes[1], &lb, err);
+        st = write_high_pass(dir, "charlie_high.ktx2", charlie, 1, po, &cubes[1], &lb, err);
     if (st == SS_OK)
-        st = write_lambert_blend(dir, lambert, &cubes[2], &lb, err);
+        st = write_high_pass(dir, "lambert_high.ktx2", lambert, 2, po, &cubes[2], &lb, err);
+    if (st == SS_OK)
+        st = write_lambert_weights(dir, err);
     return st;
 }
 
@@ -550,7 +543,7 @@ static int bake_one(const bake_args *a, const char *in, const char *dir, ss_fast
      * clamps r = 1 to r = 1 - 1 / (2 N), which lit rough metal 0.9 % too bright at N = 128 */
     ss_lut_options_default(&lo);
     lo.size = lut_size;
-    lo.endpoints = a->lut_centres ? 0 : 1;
+    lo.endpoints = a->lut_endpoints;
     lo.layout = SS_LUT_MULTISCATTER;
     lo.channels = SS_LUT_GGX | SS_LUT_CHARLIE;
     lo.threads = threads;
@@ -648,7 +641,7 @@ int cmd_bake(int argc, char **argv)
 {
     const char *dir = NULL, *v, *ins[MAX_PROBES];
     int nin = 0;
-    bake_args a = {.lut_size = 128, .device = CLI_DEVICE_CPU};
+    bake_args a = {.lut_size = 128, .lut_endpoints = 1, .device = CLI_DEVICE_CPU};
     for (int i = 1; i < argc; i++) {
         int r;
         if (cli_is_help(argv[i])) {
@@ -672,11 +665,8 @@ int cmd_bake(int argc, char **argv)
             if (r < 0 || !cli_int("--lut-size", v, 1, 4096, &a.lut_size))
                 return CLI_USAGE;
         } else if ((r = cli_opt(argc, argv, &i, "--lut-texel", &v)) != 0) {
-            if (r < 0 || (strcmp(v, "centres") != 0 && strcmp(v, "endpoints") != 0)) {
-                cli_error("--lut-texel: expected endpoints or centres");
+            if (r < 0 || !cli_texel("--lut-texel", v, &a.lut_endpoints))
                 return CLI_USAGE;
-            }
-            a.lut_centres = strcmp(v, "centres") == 0;
         } else if ((r = cli_opt(argc, argv, &i, "--threads", &v)) != 0) {
             if (r < 0 || !cli_int("--threads", v, 0, 1024, &a.threads))
                 return CLI_USAGE;

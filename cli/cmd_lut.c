@@ -86,11 +86,8 @@ int cmd_lut(int argc, char **argv)
             }
             o.charlie_visibility = (ss_charlie_visibility)k;
         } else if ((r = cli_opt(argc, argv, &i, "--texel", &v)) != 0) {
-            if (r < 0 || (strcmp(v, "centres") != 0 && strcmp(v, "endpoints") != 0)) {
-                cli_error("--texel: expected centres or endpoints");
+            if (r < 0 || !cli_texel("--texel", v, &o.endpoints))
                 return CLI_USAGE;
-            }
-            o.endpoints = strcmp(v, "endpoints") == 0;
             texel_given = 1;
         } else if ((r = cli_opt(argc, argv, &i, "--format", &v)) != 0) {
             if (r < 0)

@@ -321,8 +321,8 @@ void rd_sphere_errors(const ss_render_result *res, const int row_kind[3], const 
 }
 
 /* The moment table, the L2 radiance of the source (its raw SH bands 0..2, what a bake writes to
- * low_band.json) and the high-pass copies of both cubes (of the karis weight, the bake's
- * default; what a bake writes as ggx_high.ktx2 and charlie_high.ktx2). */
+ * low_band.json) and the high-pass copies of the cubes (of the karis weight, the bake's default;
+ * what a bake writes as ggx_high.ktx2, charlie_high.ktx2 and lambert_high.ktx2). */
 static ss_status low_band_init(const ss_render_set *set, const ss_render_options *opt, render_job *j, ss_error *err)
 {
     ss_sh sh;
