@@ -70,6 +70,16 @@ int ss_lookup_json(int taps, char *buf, size_t n)
     return w >= 0 && (size_t)w < n ? w : -1;
 }
 
+/* An array's RGBA texels, one per line, and its closing brace. */
+static void write_texels(FILE *fp, const float *data, int texels)
+{
+    for (int i = 0; i < texels; i++) {
+        const float *p = data + (size_t)i * 4;
+        fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
+    }
+    fprintf(fp, "};\n");
+}
+
 ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *err)
 {
     char ident[128];
@@ -103,21 +113,13 @@ ss_status ss_lookup_write_header(const char *path, const char *name, ss_error *e
         int texels = (t == 1 ? 1 : 3) * n * n;
         fprintf(fp, "\nstatic const float %s%s%s[%d] = {\n", ident, lb ? "_lb" : "", t == 1 ? "" : t == 2 ? "_2tap" : "_4tap",
                 texels * 4);
-        for (int i = 0; i < texels; i++) {
-            const float *p = data + (size_t)i * 4;
-            fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
-        }
-        fprintf(fp, "};\n");
+        write_texels(fp, data, texels);
     }
     fprintf(fp, "\n/* %s_lb_lambert: the Lambert blend weights beta of the low-band tables, %d x %d, the axes of the\n"
                 " * 1-tap table; channels GGX 1 tap, GGX 2 taps, GGX 4 taps, Charlie 1 tap: HP = (1 - beta) taps +\n"
                 " * beta lambert_high(n). */\nstatic const float %s_lb_lambert[%d] = {\n",
             ident, n, n, ident, n * n * 4);
-    for (int i = 0; i < n * n; i++) {
-        const float *p = ss_lookup_lambert_lb_data + (size_t)i * 4;
-        fprintf(fp, "    %.9ef, %.9ef, %.9ef, %.9ef,\n", (double)p[0], (double)p[1], (double)p[2], (double)p[3]);
-    }
-    fprintf(fp, "};\n");
+    write_texels(fp, ss_lookup_lambert_lb_data, n * n);
     if (ferror(fp)) {
         ss_atomic_abort(&f);
         return ss_error_set(err, SS_ERR_IO, "%s: write failed", path);
